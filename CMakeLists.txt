@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(snake3 VERSION 0.1.0 DESCRIPTION "FUM Snake-3 controller firmware" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SNAKE3_WERROR "Treat warnings as errors" OFF)
+option(SNAKE3_SANITIZE "Build with ASan + UBSan" OFF)
+option(SNAKE3_BUILD_TESTS "Build the test suite" ON)
+option(SNAKE3_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(SNAKE3_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+# Executables of every module land in <build>/bin (issue contract: build/bin/snake3, build/bin/dxl-sim).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Snake3Warnings)
+include(Snake3Testing)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(libserial REQUIRED IMPORTED_TARGET libserial)
+
+if(SNAKE3_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+if(SNAKE3_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Dependency direction (STYLE.md): gait <- Eigen only; hal <- libserial (Linux backend);
+# dynamixel <- hal interfaces; sim_bus <- hal interfaces; firmware <- everything.
+add_subdirectory(hal)
+add_subdirectory(drivers/dynamixel)
+add_subdirectory(gait)
+add_subdirectory(sim_bus)
+add_subdirectory(firmware)
+
+if(SNAKE3_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

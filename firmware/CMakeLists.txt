@@ -1,0 +1,33 @@
+# firmware/: the application. The only module that chooses a backend and configures logging.
+#
+#   snake3_config  - the YAML configuration (firmware/config/), parsed into gait/ and runtime
+#                    parameters with errors naming key and line.
+#   snake3_app     - subcommands and runtime (firmware/src/), each cmd_<name>.cpp registers
+#                    itself with SNAKE3_COMMAND.
+#   snake3         - build/bin/snake3 (main.cpp).
+file(GLOB SNAKE3_CONFIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp)
+if(SNAKE3_CONFIG_SOURCES)
+  add_library(snake3_config STATIC ${SNAKE3_CONFIG_SOURCES})
+  target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(snake3_config PUBLIC snake3_gait PRIVATE yaml-cpp)
+  snake3_target_defaults(snake3_config)
+endif()
+
+# Command sources are compiled straight into the executable (an OBJECT library) so that the
+# self-registering commands are never dropped by the linker.
+file(GLOB SNAKE3_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(snake3_app OBJECT ${SNAKE3_APP_SOURCES})
+target_include_directories(snake3_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(snake3_app PUBLIC spdlog::spdlog fmt::fmt Threads::Threads)
+foreach(dep snake3_config snake3_dynamixel snake3_hal_linux snake3_gait snake3_sim_bus)
+  if(TARGET ${dep})
+    target_link_libraries(snake3_app PUBLIC ${dep})
+  endif()
+endforeach()
+snake3_target_defaults(snake3_app)
+
+add_executable(snake3 main.cpp)
+target_compile_definitions(snake3 PRIVATE SNAKE3_VERSION="${PROJECT_VERSION}")
+target_link_libraries(snake3 PRIVATE snake3_app)
+snake3_target_defaults(snake3)
+install(TARGETS snake3 RUNTIME DESTINATION bin)

@@ -1,0 +1,86 @@
+#pragma once
+// Errors as values at the boundaries of the control loop (STYLE.md habit 7).
+//
+// A minimal expected-like type: C++20 has no std::expected, and pulling in a library for ~80
+// lines is not worth a dependency. Result<T, E> holds either a T or an E; Result<void, E> is a
+// status. Both are [[nodiscard]] so an ignored error is a compile warning (an error in CI).
+#include <cassert>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+namespace snake3 {
+
+template <class E>
+struct Unexpected {
+  E error;
+};
+template <class E>
+Unexpected(E) -> Unexpected<E>;
+
+template <class E>
+[[nodiscard]] constexpr Unexpected<E> fail(E e) {
+  return Unexpected<E>{std::move(e)};
+}
+
+template <class T, class E>
+class [[nodiscard]] Result {
+ public:
+  using value_type = T;
+  using error_type = E;
+
+  constexpr Result(T value) : v_(std::in_place_index<0>, std::move(value)) {}            // NOLINT
+  constexpr Result(Unexpected<E> e) : v_(std::in_place_index<1>, std::move(e.error)) {}  // NOLINT
+
+  [[nodiscard]] constexpr bool has_value() const { return v_.index() == 0; }
+  constexpr explicit operator bool() const { return has_value(); }
+
+  constexpr T& value() & {
+    assert(has_value());
+    return std::get<0>(v_);
+  }
+  constexpr const T& value() const& {
+    assert(has_value());
+    return std::get<0>(v_);
+  }
+  constexpr T&& value() && {
+    assert(has_value());
+    return std::get<0>(std::move(v_));
+  }
+  constexpr const E& error() const {
+    assert(!has_value());
+    return std::get<1>(v_);
+  }
+  constexpr T value_or(T fallback) const { return has_value() ? std::get<0>(v_) : fallback; }
+
+  constexpr T* operator->() { return &value(); }
+  constexpr const T* operator->() const { return &value(); }
+  constexpr T& operator*() & { return value(); }
+  constexpr const T& operator*() const& { return value(); }
+
+ private:
+  std::variant<T, E> v_;
+};
+
+template <class E>
+class [[nodiscard]] Result<void, E> {
+ public:
+  using value_type = void;
+  using error_type = E;
+
+  constexpr Result() = default;
+  constexpr Result(Unexpected<E> e) : ok_(false), e_(std::move(e.error)) {}  // NOLINT
+
+  [[nodiscard]] constexpr bool has_value() const { return ok_; }
+  constexpr explicit operator bool() const { return ok_; }
+  constexpr const E& error() const {
+    assert(!ok_);
+    return e_;
+  }
+
+ private:
+  bool ok_ = true;
+  E e_{};
+};
+
+}  // namespace snake3

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages snake3 needs on the host, only those that are missing.
+# Idempotent: a second run installs nothing. Uses sudo when not root. Prints what it does.
+#   toolchain/install-deps.sh            host build, tests, benchmarks, fuzzing
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libserial-dev      # hal/: the TTY backend (LibSerial::SerialPort)
+  libeigen3-dev      # gait/: dynamics
+  libspdlog-dev libfmt-dev   # logging (firmware only)
+  libyaml-cpp-dev    # configuration files and dxl-sim chain descriptions
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcairo2-dev      # snake3 plan --plot: PNG plots with anti-aliased text
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev   # the status-parser fuzzer
+  clang-format clang-tidy
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install-deps: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  sudo="sudo"
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get -o DPkg::Lock::Timeout=600 update -q
+$sudo apt-get -o DPkg::Lock::Timeout=600 install -y -q --no-install-recommends "${missing[@]}"
+echo "install-deps: done"
