@@ -1,0 +1,95 @@
+#pragma once
+// The fault monitor of the gait loop (issue 5, "Faults"). Fed once a tick with what the bus
+// reported; latches the first fault, which the loop turns into its fault policy (hold/relax) and
+// exit 3. Pure bookkeeping: no I/O, no allocation, no logging (describe() is for after the loop).
+//
+// A fault is any of:
+//  - a status error bit among kFaultErrorMask (input voltage, angle limit, overheating,
+//    overload) in a reply of any servo;
+//  - kMissingRepliesLimit consecutive missing (or unusable: checksum, wrong ID, truncated)
+//    replies from one servo;
+//  - a bus error (the port gone or failing);
+//  - the missed-deadline budget exceeded (loop.missed_deadline_budget late ticks in a row);
+//  - a measured load above the torque limit (limits.max_torque_nm) for longer than
+//    loop.overload_time_s: an overload before the servo's own alarm trips;
+//  - a goal outside the joint range reaching the last-line check (an internal fault: whatever
+//    computed it, it is never sent).
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace snake3::app {
+
+inline constexpr int kMonitorMaxJoints = 32;
+inline constexpr int kMissingRepliesLimit = 3;
+// Error byte bits (reference dynamixel-protocol1.md, "Error byte"): 0 input voltage, 1 angle
+// limit, 2 overheating, 5 overload. Range (3), checksum (4) and instruction (6) describe the
+// instruction a servo received, not the robot: they are counted, not faults.
+inline constexpr std::uint8_t kFaultErrorMask = 0x01 | 0x02 | 0x04 | 0x20;
+
+enum class FaultKind {
+  kNone,
+  kServoError,      // error bit in a status packet
+  kNoReply,         // kMissingRepliesLimit consecutive missing replies
+  kBusError,        // port or bus failure
+  kDeadlines,       // missed-deadline budget exceeded
+  kOverload,        // measured load above the limit for too long
+  kGoalOutOfRange,  // last-line limit check refused a goal (internal)
+};
+
+[[nodiscard]] const char* to_string(FaultKind k);
+
+struct Fault {
+  FaultKind kind = FaultKind::kNone;
+  int joint = 0;  // 1-based joint, 0 when not one servo's (bus, deadlines)
+  int id = -1;    // servo ID, -1 when not one servo's
+  std::uint8_t error_bits = 0;
+  double t_s = 0;      // gait time of detection
+  double value = 0;    // load N·m (overload), goal rad (out of range), late ticks (deadlines)
+  int code = 0;        // the bus error code (BusError as int) when kind == kBusError
+  std::string detail;  // filled by describe() after the loop, never in the tick
+};
+
+struct MonitorConfig {
+  int joints = 0;
+  std::array<int, kMonitorMaxJoints> ids{};
+  double load_limit_nm = 1.5;
+  double overload_time_s = 0.5;
+};
+
+class FaultMonitor {
+ public:
+  explicit FaultMonitor(const MonitorConfig& cfg) : cfg_(cfg) {}
+
+  // A usable reply from joint (0-based index) with its error byte and measured |load|.
+  void on_reply(int joint, std::uint8_t error_bits, double load_nm, double t_s);
+  // No usable reply from joint this tick.
+  void on_missing(int joint, double t_s);
+  void on_bus_error(int code, double t_s);
+  void on_deadlines_exceeded(int consecutive, double t_s);
+  void on_goal_out_of_range(int joint, double goal_rad, double t_s);
+
+  [[nodiscard]] bool tripped() const { return fault_.kind != FaultKind::kNone; }
+  [[nodiscard]] const Fault& fault() const { return fault_; }
+  // Per-joint: is this servo itself at fault (so `hold` relaxes it, keeps the others)?
+  [[nodiscard]] bool joint_faulted(int joint) const;
+  [[nodiscard]] std::int64_t missing_total() const { return missing_total_; }
+  [[nodiscard]] std::int64_t other_error_bits_total() const { return other_bits_total_; }
+  [[nodiscard]] std::uint8_t error_bits_seen(int joint) const {
+    return bits_seen_[static_cast<std::size_t>(joint)];
+  }
+
+ private:
+  void trip(FaultKind k, int joint, double t_s);
+
+  MonitorConfig cfg_;
+  Fault fault_{};
+  std::array<int, kMonitorMaxJoints> missing_run_{};
+  std::array<double, kMonitorMaxJoints> over_since_s_{};  // < 0: not above the limit
+  std::array<bool, kMonitorMaxJoints> over_{};
+  std::array<std::uint8_t, kMonitorMaxJoints> bits_seen_{};
+  std::int64_t missing_total_ = 0;
+  std::int64_t other_bits_total_ = 0;
+};
+
+}  // namespace snake3::app

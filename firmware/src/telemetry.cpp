@@ -1,0 +1,175 @@
+#include "telemetry.hpp"
+
+#include <charconv>
+#include <cstring>
+
+namespace snake3::app {
+namespace {
+
+constexpr int kStopIndex = -1;  // pushed to the writer to end it
+
+// Appends `v` in %g style with 7 significant digits (rad and N·m to well below a servo unit).
+char* put_double(char* p, char* end, double v, int precision = 7) {
+  auto r = std::to_chars(p, end, v, std::chars_format::general, precision);
+  return r.ec == std::errc{} ? r.ptr : p;
+}
+
+char* put_fixed(char* p, char* end, double v, int decimals) {
+  auto r = std::to_chars(p, end, v, std::chars_format::fixed, decimals);
+  return r.ec == std::errc{} ? r.ptr : p;
+}
+
+char* put_uint(char* p, char* end, unsigned v) {
+  auto r = std::to_chars(p, end, v);
+  return r.ec == std::errc{} ? r.ptr : p;
+}
+
+}  // namespace
+
+void TelemetryWriter::IndexRing::push(int v) {
+  const unsigned h = head.load(std::memory_order_relaxed);
+  slots[h % slots.size()] = v;
+  head.store(h + 1, std::memory_order_release);
+}
+
+int TelemetryWriter::IndexRing::pop() {
+  const unsigned t = tail.load(std::memory_order_relaxed);
+  while (head.load(std::memory_order_acquire) == t) {
+  }  // not reached: a semaphore count guarantees an element
+  const int v = slots[t % slots.size()];
+  tail.store(t + 1, std::memory_order_release);
+  return v;
+}
+
+std::string TelemetryWriter::header(int joints) {
+  std::string h = "t";
+  for (const char* name : {"goal", "pos", "speed", "load", "err"}) {
+    for (int j = 1; j <= joints; ++j) h += "," + std::string(name) + std::to_string(j);
+  }
+  h += ",tick_us,late_us";
+  return h;
+}
+
+std::unique_ptr<TelemetryWriter> TelemetryWriter::open(const std::string& path, int joints,
+                                                       bool lossless, std::string& error) {
+  if (joints < 1 || joints > kMaxJoints) {
+    error =
+        "telemetry: " + std::to_string(joints) + " joints, at most " + std::to_string(kMaxJoints);
+    return nullptr;
+  }
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) {
+    error = "telemetry: cannot open " + path + ": " + std::strerror(errno);
+    return nullptr;
+  }
+  const std::string h = header(joints) + "\n";
+  if (std::fwrite(h.data(), 1, h.size(), f) != h.size()) {
+    error = "telemetry: cannot write " + path + ": " + std::strerror(errno);
+    std::fclose(f);
+    return nullptr;
+  }
+  return std::unique_ptr<TelemetryWriter>(new TelemetryWriter(f, path, joints, lossless));
+}
+
+TelemetryWriter::TelemetryWriter(std::FILE* f, std::string path, int joints, bool lossless)
+    : file_(f), path_(std::move(path)), joints_(joints), lossless_(lossless), chunks_(kChunks) {
+  for (int i = 1; i < kChunks; ++i) {
+    free_ring_.push(i);
+    free_sem_.release();
+  }
+  current_ = 0;
+  writer_ = std::thread([this] { writer_main(); });
+}
+
+TelemetryWriter::~TelemetryWriter() {
+  (void)close();
+}
+
+bool TelemetryWriter::take_free_chunk(bool may_wait) {
+  if (may_wait) {
+    free_sem_.acquire();
+  } else if (!free_sem_.try_acquire()) {
+    return false;
+  }
+  current_ = free_ring_.pop();
+  chunks_[static_cast<std::size_t>(current_)].used = 0;
+  return true;
+}
+
+void TelemetryWriter::hand_over_current() {
+  if (current_ < 0) return;
+  if (chunks_[static_cast<std::size_t>(current_)].used == 0) return;
+  filled_ring_.push(current_);
+  filled_sem_.release();
+  current_ = -1;
+}
+
+void TelemetryWriter::append(const TelemetryRow& row) {
+  if (closed_) return;
+  if (current_ >= 0 &&
+      kChunkBytes - chunks_[static_cast<std::size_t>(current_)].used < kMaxRowBytes) {
+    hand_over_current();
+  }
+  if (current_ < 0 && !take_free_chunk(lossless_)) {
+    ++dropped_;
+    return;
+  }
+  Chunk& c = chunks_[static_cast<std::size_t>(current_)];
+  char* const begin = c.bytes.data() + c.used;
+  char* const end = begin + kMaxRowBytes;
+  char* p = put_fixed(begin, end, row.t_s, 4);
+  const auto n = static_cast<std::size_t>(joints_);
+  for (std::size_t j = 0; j < n; ++j) {
+    *p++ = ',';
+    p = put_double(p, end, row.goal_rad[j]);
+  }
+  const std::array<const std::array<double, kMaxJoints>*, 3> feedback = {
+      &row.pos_rad, &row.speed_radps, &row.load_nm};
+  for (const auto* field : feedback) {
+    for (std::size_t j = 0; j < n; ++j) {
+      *p++ = ',';
+      if (row.have_feedback[j]) p = put_double(p, end, (*field)[j]);
+    }
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    *p++ = ',';
+    if (row.have_feedback[j]) p = put_uint(p, end, row.err[j]);
+  }
+  *p++ = ',';
+  p = put_fixed(p, end, row.tick_us, 1);
+  *p++ = ',';
+  p = put_fixed(p, end, row.late_us, 1);
+  *p++ = '\n';
+  c.used += static_cast<std::size_t>(p - begin);
+  ++rows_;
+}
+
+void TelemetryWriter::writer_main() {
+  for (;;) {
+    filled_sem_.acquire();
+    const int idx = filled_ring_.pop();
+    if (idx == kStopIndex) break;
+    Chunk& c = chunks_[static_cast<std::size_t>(idx)];
+    if (std::fwrite(c.bytes.data(), 1, c.used, file_) != c.used) {
+      write_failed_.store(true, std::memory_order_relaxed);
+    }
+    c.used = 0;
+    free_ring_.push(idx);
+    free_sem_.release();
+  }
+}
+
+bool TelemetryWriter::close() {
+  if (closed_) return !write_failed_.load();
+  closed_ = true;
+  hand_over_current();
+  filled_ring_.push(kStopIndex);
+  filled_sem_.release();
+  if (writer_.joinable()) writer_.join();
+  if (std::fflush(file_) != 0) write_failed_ = true;
+  if (std::fclose(file_) != 0) write_failed_ = true;
+  file_ = nullptr;
+  return !write_failed_.load();
+}
+
+}  // namespace snake3::app

@@ -1,0 +1,97 @@
+// The telemetry CSV writer: header, row format, empty feedback fields, every row whole, and the
+// flush on close and on destruction.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "src/telemetry.hpp"
+
+namespace snake3::app {
+namespace {
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<std::string> v;
+  for (std::string l; std::getline(f, l);) v.push_back(l);
+  return v;
+}
+
+std::string temp_path(const char* name) {
+  return (std::filesystem::temp_directory_path() /
+          (std::string(name) + "-" + std::to_string(::getpid()) + ".csv"))
+      .string();
+}
+
+TEST(Telemetry, HeaderNamesEveryJointColumnInOrder) {
+  EXPECT_EQ(TelemetryWriter::header(2),
+            "t,goal1,goal2,pos1,pos2,speed1,speed2,load1,load2,err1,err2,tick_us,late_us");
+}
+
+TEST(Telemetry, RowsCarryValuesAndLeaveUnreadServosEmpty) {
+  const auto path = temp_path("telemetry-rows");
+  std::string err;
+  auto w = TelemetryWriter::open(path, 2, true, err);
+  ASSERT_TRUE(w) << err;
+  TelemetryRow r;
+  r.t_s = 0.01;
+  r.goal_rad = {0.5, -0.25};
+  r.pos_rad = {0.49, 0};
+  r.speed_radps = {1.5, 0};
+  r.load_nm = {-0.3, 0};
+  r.err = {36, 0};
+  r.have_feedback = {true, false};
+  r.tick_us = 2300.04;
+  r.late_us = 12;
+  w->append(r);
+  EXPECT_TRUE(w->close());
+  const auto lines = lines_of(path);
+  ASSERT_EQ(lines.size(), 2U);
+  EXPECT_EQ(lines[1], "0.0100,0.5,-0.25,0.49,,1.5,,-0.3,,36,,2300.0,12.0");
+  std::filesystem::remove(path);
+}
+
+TEST(Telemetry, ManyChunksOfRowsAllArriveWholeAndInOrderOnDestruction) {
+  const auto path = temp_path("telemetry-many");
+  constexpr int kRows = 20000;  // several 64 KiB chunks through the writer thread
+  {
+    std::string err;
+    auto w = TelemetryWriter::open(path, 8, true, err);
+    ASSERT_TRUE(w) << err;
+    TelemetryRow r;
+    r.have_feedback.fill(true);
+    for (int i = 0; i < kRows; ++i) {
+      r.t_s = i * 0.01;
+      r.goal_rad.fill(0.123456789 * i);
+      w->append(r);
+    }
+    EXPECT_EQ(w->rows_written(), kRows);
+    EXPECT_EQ(w->rows_dropped(), 0);
+  }  // destructor flushes
+  const auto lines = lines_of(path);
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>(kRows) + 1);
+  const std::size_t fields = 1 + 8 * 5 + 2;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    ASSERT_EQ(static_cast<std::size_t>(std::count(lines[i].begin(), lines[i].end(), ',')) + 1,
+              fields)
+        << "row " << i;
+    std::istringstream s(lines[i]);
+    double t = 0;
+    s >> t;
+    ASSERT_NEAR(t, static_cast<double>(i - 1) * 0.01, 1e-6);
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Telemetry, AnUnwritablePathIsAnErrorNamingIt) {
+  std::string err;
+  auto w = TelemetryWriter::open("/nonexistent-dir/x.csv", 8, true, err);
+  EXPECT_FALSE(w);
+  EXPECT_NE(err.find("/nonexistent-dir/x.csv"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace snake3::app
