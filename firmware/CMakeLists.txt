@@ -9,7 +9,11 @@ file(GLOB SNAKE3_CONFIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/co
 if(SNAKE3_CONFIG_SOURCES)
   add_library(snake3_config STATIC ${SNAKE3_CONFIG_SOURCES})
   target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(snake3_config PUBLIC snake3_gait PRIVATE yaml-cpp)
+  # snake3_hal for Result<T, E> (header only); the gait link converts to the planner's types.
+  target_link_libraries(snake3_config PUBLIC snake3_hal PRIVATE yaml-cpp)
+  if(TARGET snake3_gait)
+    target_link_libraries(snake3_config PUBLIC snake3_gait)
+  endif()
   snake3_target_defaults(snake3_config)
 endif()
 

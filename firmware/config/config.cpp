@@ -1,0 +1,823 @@
+// YAML -> Config with errors naming file:line and key (see config.hpp).
+//
+// yaml-cpp reports problems by throwing; its exceptions and our own validation failures are
+// both caught in parse_config() and turned into a ConfigError value, so nothing is thrown out of
+// this library. Internally a validation failure is a `Failure` exception: the parser is a
+// straight walk over the schema and unwinding on the first error keeps it readable. This runs
+// once at start-up, never inside the control loop.
+#include "config/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <utility>
+
+namespace snake3::config {
+
+std::string_view to_string(LinkEnd v) {
+  return v == LinkEnd::kRounded ? "rounded" : "flat";
+}
+std::string_view to_string(Profile v) {
+  return v == Profile::kPaper ? "paper" : "continuous";
+}
+std::string_view to_string(OnFault v) {
+  return v == OnFault::kHold ? "hold" : "relax";
+}
+std::string_view to_string(Feedback v) {
+  return v == Feedback::kFull ? "full" : "round-robin";
+}
+std::string_view to_string(SimBackend v) {
+  return v == SimBackend::kSimple ? "simple" : "physics";
+}
+
+std::string_view to_string(ConfigError::Kind k) {
+  switch (k) {
+    case ConfigError::Kind::kIo:
+      return "io";
+    case ConfigError::Kind::kSyntax:
+      return "syntax";
+    case ConfigError::Kind::kUnknownKey:
+      return "unknown key";
+    case ConfigError::Kind::kDuplicateKey:
+      return "duplicate key";
+    case ConfigError::Kind::kWrongType:
+      return "wrong type";
+    case ConfigError::Kind::kBadValue:
+      return "bad value";
+    case ConfigError::Kind::kMissing:
+      return "missing key";
+    case ConfigError::Kind::kOverride:
+      return "bad override";
+  }
+  return "?";
+}
+
+double RobotConfig::total_length_m() const {
+  double sum = 0.0;
+  for (double l : link_length_m) sum += l;
+  return sum;
+}
+
+double RobotConfig::total_mass_kg() const {
+  double sum = 0.0;
+  for (double m : link_mass_kg) sum += m;
+  return sum;
+}
+
+std::string ConfigError::describe() const {
+  std::string where;
+  if (!override_text.empty()) {
+    where = "--set " + override_text;
+  } else {
+    where = file.empty() ? std::string("<config>") : file;
+    if (line > 0) where += ":" + std::to_string(line);
+  }
+  std::string out = where + ": ";
+  if (!key.empty()) out += key + ": ";
+  out += message;
+  return out;
+}
+
+namespace {
+
+using Kind = ConfigError::Kind;
+
+struct Failure {
+  ConfigError error;
+};
+
+// The schema's keys, per section, for unknown-key checks and "did you mean".
+const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
+  static const std::map<std::string, std::vector<std::string>, std::less<>> s{
+      {"", {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim"}},
+      {"robot",
+       {"name", "links", "link_length", "link_mass", "com_offset", "inertia", "width", "height",
+        "joint_axis_height", "link_end"}},
+      {"gait",
+       {"alpha", "kn", "body_length", "profile", "duration", "accel", "wave_speed", "ramp"}},
+      {"contact", {"mu", "gravity"}},
+      {"limits",
+       {"joint_range_deg", "max_joint_speed_dps", "max_torque_nm", "torque_margin",
+        "check_stability"}},
+      {"servos[]", {"id", "offset", "direction"}},
+      {"bus", {"baud", "return_delay_us", "reply_margin_us", "echo", "direction_pin", "retries"}},
+      {"loop",
+       {"rate_hz", "on_fault", "missed_deadline_budget", "overload_time_s", "approach_speed_dps",
+        "feedback"}},
+      {"sim", {"backend", "seed"}},
+  };
+  return s;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> prev(b.size() + 1);
+  std::vector<std::size_t> cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t subst = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0U : 1U);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, subst});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+// "did you mean" for `key` found in section `section` (a schema() name): a close spelling in
+// the same section first, then the same key in another section (`mu` under gait).
+std::string suggestion(std::string_view section, std::string_view key) {
+  const auto& s = schema();
+  const auto it = s.find(section);
+  std::string best;
+  std::size_t best_d = 3;  // at most 2 edits, and fewer than a third of the word
+  if (it != s.end()) {
+    for (const auto& k : it->second) {
+      const std::size_t d = edit_distance(key, k);
+      if (d < best_d && d * 3 <= std::max(k.size(), key.size())) {
+        best_d = d;
+        best = k;
+      }
+    }
+  }
+  if (!best.empty()) {
+    if (section.empty()) return best;
+    if (section == "servos[]") return best;
+    return std::string(section) + "." + best;
+  }
+  for (const auto& [sec, keys] : s) {
+    if (sec == section || sec.empty() || sec == "servos[]") continue;
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) return sec + "." + std::string(key);
+  }
+  return {};
+}
+
+std::string describe_node(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Undefined:
+      return "nothing";
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Scalar:
+      return n.Tag() == "!" ? "the string \"" + n.Scalar() + "\"" : "'" + n.Scalar() + "'";
+  }
+  return "?";
+}
+
+std::string fmt_num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+// A --set, normalised: path "servos[2].id", the node to put there, the original text.
+struct Override {
+  std::string path;
+  std::string text;
+};
+
+bool covers(std::string_view prefix, std::string_view path) {
+  if (path.size() < prefix.size() || path.substr(0, prefix.size()) != prefix) return false;
+  return path.size() == prefix.size() || path[prefix.size()] == '.' || path[prefix.size()] == '[';
+}
+
+class Ctx {
+ public:
+  Ctx(std::string file, std::vector<Override> overrides)
+      : file_(std::move(file)), overrides_(std::move(overrides)) {}
+
+  // Where the value at `path` (node `n`, or its parent map for a missing key) came from.
+  [[noreturn]] void fail(Kind kind, const YAML::Node& n, const std::string& path,
+                         std::string message) const {
+    ConfigError e;
+    e.kind = kind;
+    e.file = file_;
+    e.key = path;
+    e.message = std::move(message);
+    // The latest override wins, as when it was applied.
+    for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it) {
+      if (covers(it->path, path)) {
+        e.override_text = it->text;
+        e.file.clear();
+        throw Failure{e};
+      }
+    }
+    if (n.IsDefined() && n.Mark().line >= 0) e.line = n.Mark().line + 1;
+    throw Failure{e};
+  }
+
+ private:
+  std::string file_;
+  std::vector<Override> overrides_;
+};
+
+std::optional<double> to_double(std::string_view s) {
+  double v = 0.0;
+  const auto* end = s.data() + s.size();
+  const auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || p != end) return std::nullopt;
+  return v;
+}
+
+std::optional<long long> to_int(std::string_view s) {
+  long long v = 0;
+  const auto* end = s.data() + s.size();
+  const auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || p != end) return std::nullopt;
+  return v;
+}
+
+// One mapping of the schema: checks its keys on construction and reads typed values.
+class MapReader {
+ public:
+  // `node` may be undefined or null (an absent or empty section): every key is then absent.
+  MapReader(const Ctx& ctx, YAML::Node node, std::string path, std::string section)
+      : ctx_(ctx), node_(std::move(node)), path_(std::move(path)), section_(std::move(section)) {
+    if (!node_.IsDefined() || node_.IsNull()) return;
+    if (!node_.IsMap()) {
+      ctx_.fail(Kind::kWrongType, node_, path_.empty() ? "(top level)" : path_,
+                "expected a mapping of keys, got " + describe_node(node_));
+    }
+    const auto& allowed = schema().at(section_);
+    std::map<std::string, int> seen;  // key -> line
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const YAML::Node k = it->first;  // a copy: the iterator yields a temporary pair
+      const std::string key = k.IsScalar() ? k.Scalar() : describe_node(k);
+      const std::string kpath = child(key);
+      if (!k.IsScalar()) ctx_.fail(Kind::kWrongType, k, kpath, "a key must be a plain name");
+      if (auto [pos, inserted] = seen.emplace(key, k.Mark().line + 1); !inserted) {
+        ctx_.fail(Kind::kDuplicateKey, k, kpath,
+                  "duplicate key (first given on line " + std::to_string(pos->second) + ")");
+      }
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        std::string msg = "unknown key";
+        if (const auto s = suggestion(section_, key); !s.empty()) {
+          msg += " (did you mean '" + s + "'?)";
+        }
+        ctx_.fail(Kind::kUnknownKey, k, kpath, msg);
+      }
+    }
+  }
+
+  [[nodiscard]] std::string child(std::string_view key) const {
+    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  }
+
+  // Undefined when absent.
+  [[nodiscard]] YAML::Node get(std::string_view key) const {
+    if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    return node_[std::string(key)];
+  }
+  [[nodiscard]] bool has(std::string_view key) const { return get(key).IsDefined(); }
+  [[nodiscard]] const YAML::Node& node() const { return node_; }
+  [[nodiscard]] const Ctx& ctx() const { return ctx_; }
+
+  [[noreturn]] void missing(std::string_view key) const {
+    ctx_.fail(Kind::kMissing, node_, child(key), "required key is missing");
+  }
+  [[noreturn]] void bad(std::string_view key, std::string msg) const {
+    ctx_.fail(Kind::kBadValue, get(key), child(key), std::move(msg));
+  }
+
+  double number_of(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar() || n.Tag() == "!") {
+      ctx_.fail(Kind::kWrongType, n, path, "expected a number, got " + describe_node(n));
+    }
+    const auto v = to_double(n.Scalar());
+    if (!v) ctx_.fail(Kind::kWrongType, n, path, "expected a number, got " + describe_node(n));
+    if (!std::isfinite(*v)) ctx_.fail(Kind::kBadValue, n, path, "must be a finite number");
+    return *v;
+  }
+
+  [[nodiscard]] double number(std::string_view key, std::optional<double> fallback) const {
+    const YAML::Node n = get(key);
+    if (!n.IsDefined()) {
+      if (!fallback) missing(key);
+      return *fallback;
+    }
+    return number_of(n, child(key));
+  }
+
+  long long integer_of(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar() || n.Tag() == "!") {
+      ctx_.fail(Kind::kWrongType, n, path, "expected an integer, got " + describe_node(n));
+    }
+    const auto v = to_int(n.Scalar());
+    if (!v) ctx_.fail(Kind::kWrongType, n, path, "expected an integer, got " + describe_node(n));
+    return *v;
+  }
+
+  // An integer in [lo, hi] (a range violation is a bad value, not a wrong type).
+  [[nodiscard]] long long integer(std::string_view key, std::optional<long long> fallback,
+                                  long long lo, long long hi) const {
+    const YAML::Node n = get(key);
+    if (!n.IsDefined()) {
+      if (!fallback) missing(key);
+      return *fallback;
+    }
+    const long long v = integer_of(n, child(key));
+    if (v < lo || v > hi) {
+      bad(key, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                   std::to_string(v));
+    }
+    return v;
+  }
+
+  [[nodiscard]] int int_in(std::string_view key, long long fallback, long long lo,
+                           long long hi) const {
+    return static_cast<int>(integer(key, fallback, lo, hi));
+  }
+
+  [[nodiscard]] bool boolean(std::string_view key, bool fallback) const {
+    const YAML::Node n = get(key);
+    if (!n.IsDefined()) return fallback;
+    if (n.IsScalar() && n.Tag() != "!") {
+      const std::string& s = n.Scalar();
+      if (s == "true" || s == "True" || s == "TRUE" || s == "yes" || s == "on") return true;
+      if (s == "false" || s == "False" || s == "FALSE" || s == "no" || s == "off") return false;
+    }
+    ctx_.fail(Kind::kWrongType, n, child(key), "expected true or false, got " + describe_node(n));
+  }
+
+  [[nodiscard]] std::string string(std::string_view key, std::string fallback) const {
+    const YAML::Node n = get(key);
+    if (!n.IsDefined()) return fallback;
+    if (!n.IsScalar()) {
+      ctx_.fail(Kind::kWrongType, n, child(key), "expected a string, got " + describe_node(n));
+    }
+    return n.Scalar();
+  }
+
+  // One of `choices`; returns its index.
+  [[nodiscard]] std::size_t choice(std::string_view key, std::size_t fallback,
+                                   std::initializer_list<std::string_view> choices) const {
+    const YAML::Node n = get(key);
+    if (!n.IsDefined()) return fallback;
+    std::string list;
+    for (const auto c : choices) list += (list.empty() ? "" : " | ") + std::string(c);
+    if (!n.IsScalar()) {
+      ctx_.fail(Kind::kWrongType, n, child(key),
+                "expected one of " + list + ", got " + describe_node(n));
+    }
+    std::size_t i = 0;
+    for (const auto c : choices) {
+      if (n.Scalar() == c) return i;
+      ++i;
+    }
+    ctx_.fail(Kind::kBadValue, n, child(key),
+              "expected one of " + list + ", got " + describe_node(n));
+  }
+
+  // A scalar repeated `count` times, or a list of exactly `count` numbers; null (or absent with
+  // `nullable`) -> empty vector = "use the default".
+  [[nodiscard]] std::vector<double> per_link(std::string_view key, std::size_t count,
+                                             bool required) const {
+    const YAML::Node n = get(key);
+    if (!n.IsDefined() || n.IsNull()) {
+      if (required) {
+        if (!n.IsDefined()) missing(key);
+        ctx_.fail(Kind::kWrongType, n, child(key), "expected a number or a list, got null");
+      }
+      return {};
+    }
+    if (n.IsSequence()) {
+      if (n.size() != count) {
+        bad(key, "a list must have one value per link: " + std::to_string(count) + " links, got " +
+                     std::to_string(n.size()) + " values");
+      }
+      std::vector<double> out;
+      out.reserve(count);
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        out.push_back(number_of(n[i], child(key) + "[" + std::to_string(i) + "]"));
+      }
+      return out;
+    }
+    return std::vector<double>(count, number_of(n, child(key)));
+  }
+
+ private:
+  const Ctx& ctx_;
+  YAML::Node node_;
+  std::string path_;
+  std::string section_;
+};
+
+void require(const MapReader& r, std::string_view key, bool ok, const std::string& msg) {
+  if (!ok) r.bad(key, msg);
+}
+
+// The element-wise check of a per-link list: names the first offending entry.
+template <class Pred>
+void require_each(const MapReader& r, std::string_view key, const std::vector<double>& v, Pred ok,
+                  const std::string& what) {
+  const YAML::Node n = r.get(key);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (ok(i, v[i])) continue;
+    if (n.IsSequence()) {
+      r.ctx().fail(Kind::kBadValue, n[i], r.child(key) + "[" + std::to_string(i) + "]",
+                   what + ", got " + fmt_num(v[i]));
+    }
+    r.bad(key, what + ", got " + fmt_num(v[i]));
+  }
+}
+
+RobotConfig read_robot(const Ctx& ctx, const YAML::Node& root) {
+  const YAML::Node node = root["robot"];
+  if (!node.IsDefined()) ctx.fail(Kind::kMissing, root, "robot", "required section is missing");
+  const MapReader r(ctx, node, "robot", "robot");
+  RobotConfig c;
+  c.name = r.string("name", c.name);
+  if (!r.has("links")) r.missing("links");
+  // 64 links is far beyond any chain a Dynamixel bus drives at a useful rate; the bound keeps
+  // a typo (links: 900) from allocating a model of that size.
+  c.links = r.int_in("links", 0, 2, 64);
+  const auto n = static_cast<std::size_t>(c.links);
+  c.link_length_m = r.per_link("link_length", n, true);
+  require_each(
+      r, "link_length", c.link_length_m, [](std::size_t, double v) { return v > 0.0; },
+      "a link length must be > 0 m");
+  c.link_mass_kg = r.per_link("link_mass", n, true);
+  require_each(
+      r, "link_mass", c.link_mass_kg, [](std::size_t, double v) { return v > 0.0; },
+      "a link mass must be > 0 kg");
+  c.com_offset_m = r.per_link("com_offset", n, false);
+  if (c.com_offset_m.empty()) {
+    for (double l : c.link_length_m) c.com_offset_m.push_back(l / 2.0);  // uniform rod
+  } else {
+    require_each(
+        r, "com_offset", c.com_offset_m,
+        [&c](std::size_t i, double v) { return v >= 0.0 && v <= c.link_length_m[i]; },
+        "the centre of mass must lie on the link: 0 <= com_offset <= link_length m");
+  }
+  c.inertia_kgm2 = r.per_link("inertia", n, false);
+  if (c.inertia_kgm2.empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      // Uniform slender rod about its centre, as the paper assumes (section 5).
+      c.inertia_kgm2.push_back(c.link_mass_kg[i] * c.link_length_m[i] * c.link_length_m[i] / 12.0);
+    }
+  } else {
+    require_each(
+        r, "inertia", c.inertia_kgm2, [](std::size_t, double v) { return v >= 0.0; },
+        "an inertia must be >= 0 kg m^2");
+  }
+  c.width_m = r.number("width", c.width_m);
+  require(r, "width", c.width_m > 0.0, "must be > 0 m, got " + fmt_num(c.width_m));
+  c.height_m = r.number("height", c.height_m);
+  require(r, "height", c.height_m > 0.0, "must be > 0 m, got " + fmt_num(c.height_m));
+  c.joint_axis_height_m = r.number("joint_axis_height", c.joint_axis_height_m);
+  require(r, "joint_axis_height",
+          c.joint_axis_height_m >= 0.0 && c.joint_axis_height_m <= c.height_m,
+          "must be between 0 and robot.height (" + fmt_num(c.height_m) + " m), got " +
+              fmt_num(c.joint_axis_height_m));
+  c.link_end =
+      r.choice("link_end", 0, {"rounded", "flat"}) == 0 ? LinkEnd::kRounded : LinkEnd::kFlat;
+  return c;
+}
+
+GaitConfig read_gait(const Ctx& ctx, const YAML::Node& root, const RobotConfig& robot) {
+  const YAML::Node node = root["gait"];
+  if (!node.IsDefined()) ctx.fail(Kind::kMissing, root, "gait", "required section is missing");
+  const MapReader r(ctx, node, "gait", "gait");
+  GaitConfig g;
+  g.alpha_rad = r.number("alpha", std::nullopt);
+  // Whether the joints can follow alpha is the planner's question (it depends on kn and n);
+  // here only the serpenoid's own domain: a winding angle of pi or more folds the curve back.
+  require(r, "alpha", g.alpha_rad > 0.0 && g.alpha_rad < std::numbers::pi,
+          "the winding angle must be in (0, pi) rad, got " + fmt_num(g.alpha_rad));
+  g.kn = r.number("kn", std::nullopt);
+  require(r, "kn", g.kn > 0.0, "the number of waves must be > 0, got " + fmt_num(g.kn));
+  const YAML::Node bl = r.get("body_length");
+  if (!bl.IsDefined() || bl.IsNull()) {
+    g.body_length_m = robot.total_length_m();
+  } else {
+    g.body_length_m = r.number("body_length", std::nullopt);
+    require(r, "body_length", g.body_length_m > 0.0,
+            "must be > 0 m, got " + fmt_num(g.body_length_m));
+  }
+  g.profile =
+      r.choice("profile", 1, {"paper", "continuous"}) == 0 ? Profile::kPaper : Profile::kContinuous;
+  g.duration_s = r.number("duration", g.duration_s);
+  g.accel_mps2 = r.number("accel", g.accel_mps2);
+  g.wave_speed_mps = r.number("wave_speed", g.wave_speed_mps);
+  g.ramp_s = r.number("ramp", g.ramp_s);
+  if (g.profile == Profile::kPaper) {
+    require(r, "duration", g.duration_s > 0.0,
+            "the paper profile needs T > 0 s (eq. 49), got " + fmt_num(g.duration_s));
+    require(r, "accel", g.accel_mps2 > 0.0,
+            "the paper profile needs a > 0 m/s^2 (eq. 49), got " + fmt_num(g.accel_mps2));
+  } else {
+    require(r, "duration", g.duration_s >= 0.0,
+            "must be >= 0 s (0 = run until stopped), got " + fmt_num(g.duration_s));
+    require(r, "wave_speed", g.wave_speed_mps != 0.0,
+            "the continuous profile needs a non-zero wave speed (m/s; > 0 crawls head first)");
+    require(r, "ramp", g.ramp_s > 0.0,
+            "must be > 0 s: without a ramp the joints would start and stop with a jump, got " +
+                fmt_num(g.ramp_s));
+    require(r, "ramp", g.duration_s == 0.0 || 2.0 * g.ramp_s <= g.duration_s,
+            "the start and stop ramps (2 x " + fmt_num(g.ramp_s) +
+                " s) do not fit in gait.duration (" + fmt_num(g.duration_s) + " s)");
+  }
+  return g;
+}
+
+ContactConfig read_contact(const Ctx& ctx, const YAML::Node& root) {
+  const MapReader r(ctx, root["contact"], "contact", "contact");
+  ContactConfig c;
+  c.mu = r.number("mu", c.mu);
+  require(r, "mu", c.mu >= 0.0, "a friction coefficient must be >= 0, got " + fmt_num(c.mu));
+  c.gravity_mps2 = r.number("gravity", c.gravity_mps2);
+  require(r, "gravity", c.gravity_mps2 > 0.0, "must be > 0 m/s^2, got " + fmt_num(c.gravity_mps2));
+  return c;
+}
+
+LimitsConfig read_limits(const Ctx& ctx, const YAML::Node& root) {
+  const MapReader r(ctx, root["limits"], "limits", "limits");
+  LimitsConfig l;
+  l.joint_range_deg = r.number("joint_range_deg", l.joint_range_deg);
+  require(r, "joint_range_deg", l.joint_range_deg > 0.0 && l.joint_range_deg < 360.0,
+          "must be in (0, 360) deg, got " + fmt_num(l.joint_range_deg));
+  l.max_joint_speed_dps = r.number("max_joint_speed_dps", l.max_joint_speed_dps);
+  require(r, "max_joint_speed_dps", l.max_joint_speed_dps > 0.0,
+          "must be > 0 deg/s, got " + fmt_num(l.max_joint_speed_dps));
+  l.max_torque_nm = r.number("max_torque_nm", l.max_torque_nm);
+  require(r, "max_torque_nm", l.max_torque_nm > 0.0,
+          "must be > 0 N m, got " + fmt_num(l.max_torque_nm));
+  l.torque_margin = r.number("torque_margin", l.torque_margin);
+  require(r, "torque_margin", l.torque_margin >= 0.0 && l.torque_margin < 1.0,
+          "a fraction of max_torque_nm in [0, 1), got " + fmt_num(l.torque_margin));
+  l.check_stability = r.boolean("check_stability", l.check_stability);
+  return l;
+}
+
+std::vector<ServoConfig> read_servos(const Ctx& ctx, const YAML::Node& root, int links) {
+  const YAML::Node node = root["servos"];
+  const auto joints = static_cast<std::size_t>(links - 1);
+  std::vector<ServoConfig> out;
+  if (!node.IsDefined() || node.IsNull()) {
+    for (std::size_t i = 0; i < joints; ++i) out.push_back({static_cast<int>(i) + 1, 0, 1});
+    return out;
+  }
+  if (!node.IsSequence()) {
+    ctx.fail(Kind::kWrongType, node, "servos",
+             "expected a list of {id, offset, direction}, got " + describe_node(node));
+  }
+  std::map<int, std::pair<std::size_t, int>> ids;  // id -> (index, line)
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string path = "servos[" + std::to_string(i) + "]";
+    const YAML::Node item = node[i];
+    if (!item.IsMap()) {
+      ctx.fail(Kind::kWrongType, item, path,
+               "expected a mapping {id, offset, direction}, got " + describe_node(item));
+    }
+    const MapReader r(ctx, item, path, "servos[]");
+    ServoConfig s;
+    // 0xFE is the broadcast ID and 0xFD..0xFF are not servo IDs in Protocol 1.0.
+    if (!r.has("id")) r.missing("id");
+    s.id = r.int_in("id", 0, 0, 253);
+    s.offset = r.int_in("offset", 0, -512, 511);  // 512 + offset must stay in 0..1023
+    s.direction = r.int_in("direction", 1, -1, 1);
+    require(r, "direction", s.direction != 0, "must be 1 or -1, got 0");
+    const int line = r.get("id").Mark().line + 1;
+    if (const auto [it, inserted] = ids.emplace(s.id, std::make_pair(i, line)); !inserted) {
+      r.bad("id", "servo ID " + std::to_string(s.id) + " is already used by servos[" +
+                      std::to_string(it->second.first) + "] (line " +
+                      std::to_string(it->second.second) + ")");
+    }
+    out.push_back(s);
+  }
+  if (out.size() != joints) {
+    ctx.fail(Kind::kBadValue, node, "servos",
+             std::to_string(out.size()) + " servos for " + std::to_string(links) +
+                 " links: need links - 1 = " + std::to_string(joints) +
+                 " (one per joint, joint 1 at the head end first)");
+  }
+  return out;
+}
+
+// The AX-12 makes 2 Mbps / (register + 1) for register 0..254; its manual allows a 3 % error.
+bool ax12_can_make(int baud) {
+  if (baud <= 0 || baud > 1'000'000) return false;
+  const double reg = std::round(2.0e6 / baud - 1.0);
+  if (reg < 0.0 || reg > 254.0) return false;
+  const double actual = 2.0e6 / (reg + 1.0);
+  return std::abs(actual - baud) / baud <= 0.03;
+}
+
+BusConfig read_bus(const Ctx& ctx, const YAML::Node& root) {
+  const MapReader r(ctx, root["bus"], "bus", "bus");
+  BusConfig b;
+  b.baud_bps = r.int_in("baud", b.baud_bps, 1, 1'000'000'000);
+  require(r, "baud", ax12_can_make(b.baud_bps),
+          "the AX-12 cannot run at " + std::to_string(b.baud_bps) +
+              " bps (it makes 2000000 / (n + 1) bps, n = 0..254, within 3 %, at most 1000000)");
+  b.return_delay_us = r.int_in("return_delay_us", b.return_delay_us, 0, 508);
+  require(r, "return_delay_us", b.return_delay_us % 2 == 0,
+          "the return delay counts 2 us a unit: must be even, got " +
+              std::to_string(b.return_delay_us));
+  b.reply_margin_us = r.int_in("reply_margin_us", b.reply_margin_us, 0, 1'000'000);
+  b.echo = r.boolean("echo", b.echo);
+  const YAML::Node pin = r.get("direction_pin");
+  if (pin.IsDefined() && !(pin.IsScalar() && pin.Scalar() == "none")) {
+    b.direction_pin_gpio = static_cast<int>(r.integer("direction_pin", 0, 0, 4095));
+  }
+  b.retries = r.int_in("retries", b.retries, 0, 10);
+  return b;
+}
+
+LoopConfig read_loop(const Ctx& ctx, const YAML::Node& root, const LimitsConfig& limits) {
+  const MapReader r(ctx, root["loop"], "loop", "loop");
+  LoopConfig l;
+  l.rate_hz = r.number("rate_hz", l.rate_hz);
+  require(r, "rate_hz", l.rate_hz > 0.0 && l.rate_hz <= 1000.0,
+          "must be in (0, 1000] Hz, got " + fmt_num(l.rate_hz));
+  l.on_fault = r.choice("on_fault", 0, {"hold", "relax"}) == 0 ? OnFault::kHold : OnFault::kRelax;
+  l.missed_deadline_budget =
+      r.int_in("missed_deadline_budget", l.missed_deadline_budget, 1, 1'000'000);
+  l.overload_time_s = r.number("overload_time_s", l.overload_time_s);
+  require(r, "overload_time_s", l.overload_time_s > 0.0,
+          "must be > 0 s, got " + fmt_num(l.overload_time_s));
+  l.approach_speed_dps = r.number("approach_speed_dps", l.approach_speed_dps);
+  require(r, "approach_speed_dps",
+          l.approach_speed_dps > 0.0 && l.approach_speed_dps <= limits.max_joint_speed_dps,
+          "must be > 0 and <= limits.max_joint_speed_dps (" + fmt_num(limits.max_joint_speed_dps) +
+              " deg/s), got " + fmt_num(l.approach_speed_dps));
+  l.feedback = r.choice("feedback", 0, {"full", "round-robin"}) == 0 ? Feedback::kFull
+                                                                     : Feedback::kRoundRobin;
+  return l;
+}
+
+SimConfig read_sim(const Ctx& ctx, const YAML::Node& root) {
+  const MapReader r(ctx, root["sim"], "sim", "sim");
+  SimConfig s;
+  s.backend = r.choice("backend", 0, {"simple", "physics"}) == 0 ? SimBackend::kSimple
+                                                                 : SimBackend::kPhysics;
+  s.seed =
+      static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long long>::max()));
+  return s;
+}
+
+[[noreturn]] void override_error(const std::string& text, std::string key, std::string msg) {
+  ConfigError e;
+  e.kind = Kind::kOverride;
+  e.override_text = text;
+  e.key = std::move(key);
+  e.message = std::move(msg);
+  throw Failure{e};
+}
+
+// Applies one "a.b.c=value" to the tree; returns the normalised path ("servos[2].id").
+std::string apply_override(YAML::Node& root, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) override_error(text, "", "expected key=value");
+  const std::string key = text.substr(0, eq);
+  const std::string value_text = text.substr(eq + 1);
+  if (key.empty()) override_error(text, "", "empty key (expected key=value)");
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  for (const auto& p : parts) {
+    if (p.empty()) override_error(text, key, "empty component in a dotted key");
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(value_text);
+  } catch (const YAML::Exception& ex) {
+    override_error(text, key, "value is not YAML: " + ex.msg);
+  }
+  // Walk to the parent with reset() (yaml-cpp's operator= on a Node would overwrite the node
+  // it refers to, not rebind the handle).
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  YAML::Node cur;
+  cur.reset(root);
+  std::string path;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    const bool last = i + 1 == parts.size();
+    if (cur.IsSequence()) {
+      const auto idx = to_int(p);
+      if (!idx || *idx < 0 || static_cast<std::size_t>(*idx) >= cur.size()) {
+        override_error(text, path,
+                       "'" + p + "' is not an index of this list (0.." +
+                           std::to_string(cur.size() == 0 ? 0 : cur.size() - 1) + ")");
+      }
+      path += "[" + p + "]";
+      const auto u = static_cast<std::size_t>(*idx);
+      if (last) {
+        cur[u] = value;
+        return path;
+      }
+      const YAML::Node next = cur[u];
+      cur.reset(next);
+      continue;
+    }
+    path += (path.empty() ? "" : ".") + p;
+    if (!cur.IsMap()) {
+      if (cur.IsNull()) {
+        cur = YAML::Node(YAML::NodeType::Map);  // an empty section: becomes a mapping
+      } else {
+        override_error(text, key, "cannot set '" + p + "' inside " + describe_node(cur));
+      }
+    }
+    if (last) {
+      cur[p] = value;
+      return path;
+    }
+    if (!cur[p].IsDefined()) cur[p] = YAML::Node(YAML::NodeType::Map);
+    const YAML::Node next = cur[p];  // copy construction binds the handle (no assignment)
+    cur.reset(next);
+  }
+  return path;
+}
+
+Config parse_tree(const std::string& file, YAML::Node root,
+                  std::span<const std::string> overrides) {
+  std::vector<Override> applied;
+  for (const auto& o : overrides) applied.push_back({apply_override(root, o), o});
+  const Ctx ctx(file, applied);
+  if (!root.IsDefined() || root.IsNull()) {
+    ctx.fail(Kind::kMissing, root, "", "the configuration is empty (needs robot: and gait:)");
+  }
+  const MapReader top(ctx, root, "", "");  // unknown top-level sections
+  Config c;
+  c.source = file;
+  c.robot = read_robot(ctx, root);
+  c.gait = read_gait(ctx, root, c.robot);
+  c.contact = read_contact(ctx, root);
+  c.limits = read_limits(ctx, root);
+  c.servos = read_servos(ctx, root, c.robot.links);
+  c.bus = read_bus(ctx, root);
+  c.loop = read_loop(ctx, root, c.limits);
+  c.sim = read_sim(ctx, root);
+  return c;
+}
+
+Result<Config, ConfigError> parse_guarded(const std::string& file, std::string_view text,
+                                          std::span<const std::string> overrides) {
+  try {
+    return parse_tree(file, YAML::Load(std::string(text)), overrides);
+  } catch (const Failure& f) {
+    return fail(f.error);
+  } catch (const YAML::Exception& ex) {
+    ConfigError e;
+    e.kind = Kind::kSyntax;
+    e.file = file;
+    e.line = ex.mark.line >= 0 ? ex.mark.line + 1 : 0;
+    e.message = "not valid YAML: " + ex.msg;
+    return fail(e);
+  } catch (const std::exception& ex) {  // e.g. std::bad_alloc: still a value, not a crash
+    ConfigError e;
+    e.kind = Kind::kIo;
+    e.file = file;
+    e.message = ex.what();
+    return fail(e);
+  }
+}
+
+}  // namespace
+
+Result<Config, ConfigError> parse_config(std::string_view yaml_text, std::string_view source_name,
+                                         std::span<const std::string> overrides) {
+  return parse_guarded(std::string(source_name), yaml_text, overrides);
+}
+
+Result<Config, ConfigError> load_config(const std::string& path,
+                                        std::span<const std::string> overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    ConfigError e;
+    e.kind = Kind::kIo;
+    e.file = path;
+    e.message = "cannot open the configuration file";
+    return fail(e);
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) {
+    ConfigError e;
+    e.kind = Kind::kIo;
+    e.file = path;
+    e.message = "cannot read the configuration file";
+    return fail(e);
+  }
+  return parse_guarded(path, text.str(), overrides);
+}
+
+}  // namespace snake3::config

@@ -1,0 +1,156 @@
+#pragma once
+// The snake3 YAML configuration (schema: docs/architecture.md, "config"). One file describes a
+// robot (geometry, mass), its gait, the ground contact, the limits the planner enforces, the
+// servo chain, the bus, the control loop and the simulator. SI units unless a key says
+// otherwise (`_deg`, `_dps`, `_us`, `_hz`).
+//
+// Errors are values: load_config() never throws. A ConfigError names where the problem is
+// (file:line, or the `--set` override that caused it), the dotted key (`gait.alpha`,
+// `servos[3].id`) and what is wrong (unknown key with a "did you mean", wrong type, impossible
+// value, missing required key). Unknown keys are errors, not warnings: a typo in a limit must
+// not silently fall back to a default.
+//
+// Required keys: robot.links, robot.link_length, robot.link_mass, gait.alpha, gait.kn. Every
+// other key has the default shown in the schema. `servos` may be omitted (IDs 1..n-1, offset 0,
+// direction +1); when given it must have exactly links - 1 entries, joint 1 (head end) first.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "snake3/hal/result.hpp"
+
+namespace snake3::config {
+
+enum class LinkEnd { kRounded, kFlat };      // paper section 6.1
+enum class Profile { kPaper, kContinuous };  // eq. 49 | constant wave speed with ramps
+enum class OnFault { kHold, kRelax };        // what the loop does with the servos on a fault
+enum class Feedback { kFull, kRoundRobin };  // read every servo each tick, or one a tick
+enum class SimBackend { kSimple, kPhysics };
+
+[[nodiscard]] std::string_view to_string(LinkEnd v);
+[[nodiscard]] std::string_view to_string(Profile v);
+[[nodiscard]] std::string_view to_string(OnFault v);
+[[nodiscard]] std::string_view to_string(Feedback v);
+[[nodiscard]] std::string_view to_string(SimBackend v);
+
+struct RobotConfig {
+  std::string name = "unnamed";
+  int links = 0;                      // n >= 2
+  std::vector<double> link_length_m;  // n entries (a scalar in the file is repeated)
+  std::vector<double> link_mass_kg;   // n entries
+  std::vector<double> com_offset_m;   // n entries, from the link's rear joint; default l/2
+  std::vector<double> inertia_kgm2;   // n entries, about the link's CoM; default m l^2 / 12
+  double width_m = 0.075;
+  double height_m = 0.060;
+  double joint_axis_height_m = 0.030;  // above the link's bottom, <= height
+  LinkEnd link_end = LinkEnd::kRounded;
+
+  [[nodiscard]] double total_length_m() const;
+  [[nodiscard]] double total_mass_kg() const;
+};
+
+struct GaitConfig {
+  double alpha_rad = 0.0;      // initial winding angle, 0 < alpha < pi
+  double kn = 0.0;             // number of waves on the body, > 0
+  double body_length_m = 0.0;  // L; defaults to the sum of the link lengths
+  Profile profile = Profile::kContinuous;
+  double duration_s = 20.0;      // paper: T of eq. 49 (> 0); continuous: run length, 0 = forever
+  double accel_mps2 = 0.0625;    // paper: a of eq. 49 (> 0)
+  double wave_speed_mps = 0.05;  // continuous: s-dot (sign = direction, > 0 head first), != 0
+  double ramp_s = 2.0;           // continuous: amplitude ramp at start and stop, > 0
+};
+
+struct ContactConfig {
+  double mu = 0.3;  // Coulomb friction coefficient (eq. 28), >= 0
+  double gravity_mps2 = 9.81;
+};
+
+struct LimitsConfig {
+  double joint_range_deg = 125.0;  // travel between adjacent links (+-62.5 deg about straight)
+  double max_joint_speed_dps = 360.0;
+  double max_torque_nm = 1.5;  // AX-12 stall torque
+  double torque_margin = 0.0;  // fraction of max torque kept in reserve, [0, 1)
+  bool check_stability = true;
+};
+
+struct ServoConfig {
+  int id = 0;         // Dynamixel ID, 0..253, unique
+  int offset = 0;     // position units added to 512 (the straight pose); 512 + offset in 0..1023
+  int direction = 1;  // +1 or -1: sign between our joint angle and the servo's position
+};
+
+struct BusConfig {
+  int baud_bps = 1'000'000;  // must be one the AX-12 can make: 2 Mbps / (register + 1), +-3 %
+  int return_delay_us = 0;   // 0..508, even (the register counts 2 us)
+  int reply_margin_us = 200;
+  bool echo = false;                      // the adapter hears its own bytes (half duplex)
+  std::optional<int> direction_pin_gpio;  // none = no direction pin (auto-direction adapter)
+  int retries = 2;                        // for idempotent reads, 0..10
+};
+
+struct LoopConfig {
+  double rate_hz = 100.0;  // (0, 1000]
+  OnFault on_fault = OnFault::kHold;
+  int missed_deadline_budget = 10;   // late ticks in a row before it is a fault, >= 1
+  double overload_time_s = 0.5;      // load above the torque limit this long = overload, > 0
+  double approach_speed_dps = 30.0;  // moving to the first pose, (0, max_joint_speed_dps]
+  Feedback feedback = Feedback::kFull;
+};
+
+struct SimConfig {
+  SimBackend backend = SimBackend::kSimple;
+  std::uint64_t seed = 1;
+};
+
+struct Config {
+  std::string source;  // the file it came from ("" for text parsed directly)
+  RobotConfig robot;
+  GaitConfig gait;
+  ContactConfig contact;
+  LimitsConfig limits;
+  std::vector<ServoConfig> servos;  // links - 1 entries, joint 1 (head end) first
+  BusConfig bus;
+  LoopConfig loop;
+  SimConfig sim;
+};
+
+struct ConfigError {
+  enum class Kind {
+    kIo,          // the file cannot be read
+    kSyntax,      // not YAML
+    kUnknownKey,  // a key the schema does not have
+    kDuplicateKey,
+    kWrongType,  // e.g. a string where a number belongs
+    kBadValue,   // impossible: links < 2, negative length, duplicate servo ID, ...
+    kMissing,    // a required key is absent
+    kOverride,   // a malformed --set (no '=', empty key, a path through a scalar)
+  };
+  Kind kind = Kind::kBadValue;
+  std::string file;           // the YAML file ("" when the value came from an override)
+  int line = 0;               // 1-based line in `file`, 0 when unknown
+  std::string override_text;  // the `key=value` text of the --set that supplied the value, or ""
+  std::string key;            // dotted key: "gait.alpha", "servos[2].id"
+  std::string message;        // what is wrong, e.g. "expected a number, got 'abc'"
+
+  // "configs/fum-snake3.yaml:12: gait.alpha: expected a number, got 'abc'" or
+  // "--set gait.alpha=abc: gait.alpha: expected a number, got 'abc'".
+  [[nodiscard]] std::string describe() const;
+};
+
+[[nodiscard]] std::string_view to_string(ConfigError::Kind k);
+
+// Reads and validates `path`, applying `overrides` ("dotted.key=value", the value parsed as
+// YAML, so lists and maps work: "robot.link_length=[0.1, 0.2]"; sequence items by index:
+// "servos.2.id=7") on top before validation.
+[[nodiscard]] Result<Config, ConfigError> load_config(const std::string& path,
+                                                      std::span<const std::string> overrides = {});
+
+// The same for YAML text already in memory; `source_name` is used as the file name in errors.
+[[nodiscard]] Result<Config, ConfigError> parse_config(std::string_view yaml_text,
+                                                       std::string_view source_name,
+                                                       std::span<const std::string> overrides = {});
+
+}  // namespace snake3::config
