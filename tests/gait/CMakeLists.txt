@@ -1,0 +1,2 @@
+# gait/ validation (issue 4): one test file per unit, all label unit.
+snake3_add_gtest(test_gait_trajectory SOURCES test_trajectory.cpp LIBS snake3_gait LABELS unit)
