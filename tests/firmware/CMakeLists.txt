@@ -11,3 +11,4 @@ snake3_add_gtest(test_telemetry SOURCES test_telemetry.cpp ${FW_SRC}/telemetry.c
 foreach(t test_loop_scheduler test_fault_monitor test_telemetry)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
 endforeach()
+snake3_add_gtest(test_config SOURCES test_config.cpp LIBS snake3_config LABELS unit)

@@ -1,0 +1,57 @@
+# FUM Snake-3 (paper section 6): nine equal links on eight Dynamixel AX-12 servos, moving in the
+# vertical plane. SI units unless a key says otherwise. Schema: docs/architecture.md ("config").
+robot:
+  name: FUM Snake-3
+  links: 9
+  link_length: 0.0744444444   # m: 670 mm fully flat / 9 links
+  link_mass: 0.155555556      # kg: 1.4 kg with motors and electronics / 9 links
+  com_offset: null            # m from the rear joint; null = half the link (uniform rod)
+  inertia: null               # kg m^2; null = m l^2 / 12 (uniform slender rod)
+  width: 0.075                # m
+  height: 0.060               # m
+  joint_axis_height: 0.030    # m above the link's bottom
+  link_end: rounded           # the curvilinear Plexiglas sidewalls (section 6.1)
+gait:
+  kn: 2.0                     # two waves: at least two supports at every instant (section 6.2)
+  alpha: 0.5236               # rad, see the note on the gait below
+  body_length: null           # m; null = 9 x link_length = 0.67 m
+  profile: continuous
+  duration: 0.0               # s; 0 = run until stopped (SIGINT ramps the amplitude down)
+  wave_speed: 0.05            # m/s, head first
+  ramp: 2.0                   # s, amplitude ramp at start and stop
+  accel: 0.0625               # m/s^2 (unused by the continuous profile)
+contact:
+  mu: 0.3
+  gravity: 9.81
+limits:
+  joint_range_deg: 125        # 125 deg between adjacent links = +-62.5 deg about straight
+  max_joint_speed_dps: 360    # AX-12 at no load
+  max_torque_nm: 1.5          # AX-12 stall torque
+  torque_margin: 0.0
+  check_stability: true
+servos:                       # joint 1 (between link 1 = head and link 2) first
+  - {id: 1, offset: 0, direction: 1}
+  - {id: 2, offset: 0, direction: 1}
+  - {id: 3, offset: 0, direction: 1}
+  - {id: 4, offset: 0, direction: 1}
+  - {id: 5, offset: 0, direction: 1}
+  - {id: 6, offset: 0, direction: 1}
+  - {id: 7, offset: 0, direction: 1}
+  - {id: 8, offset: 0, direction: 1}
+bus:
+  baud: 1000000               # bps (AX-12 register 1)
+  return_delay_us: 0
+  reply_margin_us: 200
+  echo: false
+  direction_pin: none
+  retries: 2
+loop:
+  rate_hz: 100
+  on_fault: hold
+  missed_deadline_budget: 10
+  overload_time_s: 0.5
+  approach_speed_dps: 30
+  feedback: full
+sim:
+  backend: simple
+  seed: 1

@@ -1,0 +1,355 @@
+// The YAML configuration: the shipped robot files load, defaults follow the schema, and every
+// kind of mistake is refused with a message that says where (file:line or the --set) and which
+// key, so a user can fix it without reading the parser.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+
+namespace {
+
+using snake3::config::Config;
+using snake3::config::ConfigError;
+using snake3::config::parse_config;
+using Kind = ConfigError::Kind;
+
+std::filesystem::path configs_dir() {
+  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs";
+}
+
+// A small but complete robot: 4 links, 3 servos. Line numbers below refer to this text.
+constexpr const char* kBase =
+    "robot:\n"                                 // 1
+    "  links: 4\n"                             // 2
+    "  link_length: 0.1\n"                     // 3
+    "  link_mass: 0.2\n"                       // 4
+    "gait:\n"                                  // 5
+    "  alpha: 0.5\n"                           // 6
+    "  kn: 2.0\n"                              // 7
+    "servos:\n"                                // 8
+    "  - {id: 1, offset: 0, direction: 1}\n"   // 9
+    "  - {id: 2, offset: 5, direction: -1}\n"  // 10
+    "  - {id: 3, offset: 0, direction: 1}\n";  // 11
+
+ConfigError expect_error(const std::string& text, std::vector<std::string> overrides = {}) {
+  const auto r = parse_config(text, "test.yaml", overrides);
+  EXPECT_FALSE(r.has_value()) << "accepted:\n" << text;
+  if (r.has_value()) return {};
+  return r.error();
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+TEST(Config, TheRobotFileDescribesTheFumSnake3) {
+  const auto r = snake3::config::load_config((configs_dir() / "fum-snake3.yaml").string());
+  ASSERT_TRUE(r.has_value()) << r.error().describe();
+  const Config& c = *r;
+  EXPECT_EQ(c.robot.links, 9);
+  EXPECT_NEAR(c.robot.total_length_m(), 0.670, 1e-6);  // section 6: 670 mm fully flat
+  EXPECT_NEAR(c.robot.total_mass_kg(), 1.4, 1e-6);     // 1.4 kg
+  EXPECT_DOUBLE_EQ(c.robot.width_m, 0.075);
+  EXPECT_DOUBLE_EQ(c.robot.height_m, 0.060);
+  EXPECT_DOUBLE_EQ(c.gait.kn, 2.0);
+  EXPECT_EQ(c.gait.profile, snake3::config::Profile::kContinuous);
+  EXPECT_DOUBLE_EQ(c.limits.joint_range_deg, 125.0);
+  EXPECT_DOUBLE_EQ(c.limits.max_joint_speed_dps, 360.0);
+  EXPECT_DOUBLE_EQ(c.limits.max_torque_nm, 1.5);
+  ASSERT_EQ(c.servos.size(), 8U);
+  for (std::size_t i = 0; i < c.servos.size(); ++i) {
+    EXPECT_EQ(c.servos[i].id, static_cast<int>(i) + 1);
+  }
+  EXPECT_EQ(c.bus.baud_bps, 1'000'000);
+  EXPECT_EQ(c.bus.return_delay_us, 0);
+  EXPECT_DOUBLE_EQ(c.loop.rate_hz, 100.0);
+  EXPECT_FALSE(c.bus.direction_pin_gpio.has_value());
+}
+
+TEST(Config, ThePaperFileIsTable1) {
+  const auto r = snake3::config::load_config((configs_dir() / "paper-table1.yaml").string());
+  ASSERT_TRUE(r.has_value()) << r.error().describe();
+  const Config& c = *r;
+  EXPECT_EQ(c.robot.links, 16);
+  for (double l : c.robot.link_length_m) EXPECT_DOUBLE_EQ(l, 0.1);
+  for (double m : c.robot.link_mass_kg) EXPECT_DOUBLE_EQ(m, 0.1);
+  EXPECT_DOUBLE_EQ(c.contact.mu, 0.3);
+  EXPECT_NEAR(c.gait.alpha_rad, std::numbers::pi / 6.0, 1e-15);
+  EXPECT_DOUBLE_EQ(c.gait.body_length_m, 1.6);
+  EXPECT_DOUBLE_EQ(c.gait.kn, 2.0);
+  EXPECT_EQ(c.gait.profile, snake3::config::Profile::kPaper);
+  EXPECT_DOUBLE_EQ(c.gait.duration_s, 20.0);
+  EXPECT_DOUBLE_EQ(c.gait.accel_mps2, 0.0625);
+  EXPECT_EQ(c.servos.size(), 15U);  // no servos section: IDs 1..15 by default
+}
+
+TEST(Config, OmittedKeysTakeTheSchemaDefaults) {
+  const auto r = parse_config(
+      "robot: {links: 3, link_length: 0.2, link_mass: 0.3}\ngait: {alpha: 0.4, kn: 1.5}\n",
+      "min.yaml");
+  ASSERT_TRUE(r.has_value()) << r.error().describe();
+  const Config& c = *r;
+  ASSERT_EQ(c.robot.com_offset_m.size(), 3U);
+  EXPECT_DOUBLE_EQ(c.robot.com_offset_m[0], 0.1);                   // half the link
+  EXPECT_DOUBLE_EQ(c.robot.inertia_kgm2[0], 0.3 * 0.2 * 0.2 / 12);  // slender rod
+  EXPECT_DOUBLE_EQ(c.gait.body_length_m, 0.6);                      // links x length
+  EXPECT_EQ(c.robot.link_end, snake3::config::LinkEnd::kRounded);
+  EXPECT_DOUBLE_EQ(c.contact.mu, 0.3);
+  EXPECT_DOUBLE_EQ(c.contact.gravity_mps2, 9.81);
+  EXPECT_DOUBLE_EQ(c.limits.torque_margin, 0.0);
+  EXPECT_TRUE(c.limits.check_stability);
+  EXPECT_EQ(c.bus.reply_margin_us, 200);
+  EXPECT_EQ(c.bus.retries, 2);
+  EXPECT_EQ(c.loop.on_fault, snake3::config::OnFault::kHold);
+  EXPECT_EQ(c.loop.missed_deadline_budget, 10);
+  EXPECT_EQ(c.loop.feedback, snake3::config::Feedback::kFull);
+  EXPECT_EQ(c.sim.backend, snake3::config::SimBackend::kSimple);
+  EXPECT_EQ(c.sim.seed, 1U);
+  ASSERT_EQ(c.servos.size(), 2U);
+  EXPECT_EQ(c.servos[1].id, 2);
+  EXPECT_EQ(c.servos[1].direction, 1);
+}
+
+TEST(Config, PerLinkValuesMayBeLists) {
+  const auto r =
+      parse_config(replace(kBase, "link_mass: 0.2", "link_mass: [0.1, 0.2, 0.3, 0.4]"), "t.yaml");
+  ASSERT_TRUE(r.has_value()) << r.error().describe();
+  EXPECT_DOUBLE_EQ(r->robot.link_mass_kg[2], 0.3);
+  EXPECT_DOUBLE_EQ(r->robot.total_mass_kg(), 1.0);
+  EXPECT_EQ(r->servos[1].offset, 5);
+  EXPECT_EQ(r->servos[1].direction, -1);
+}
+
+TEST(Config, AnUnknownKeyIsAnErrorWithItsLineAndASuggestion) {
+  const auto e = expect_error(replace(kBase, "  alpha: 0.5\n", "  alpah: 0.5\n  alpha: 0.5\n"));
+  EXPECT_EQ(e.kind, Kind::kUnknownKey);
+  EXPECT_EQ(e.key, "gait.alpah");
+  EXPECT_EQ(e.line, 6);
+  EXPECT_EQ(e.describe(), "test.yaml:6: gait.alpah: unknown key (did you mean 'gait.alpha'?)");
+}
+
+TEST(Config, AKeyInTheWrongSectionPointsToTheRightOne) {
+  const auto e = expect_error(replace(kBase, "  kn: 2.0\n", "  kn: 2.0\n  mu: 0.3\n"));
+  EXPECT_EQ(e.kind, Kind::kUnknownKey);
+  EXPECT_EQ(e.key, "gait.mu");
+  EXPECT_EQ(e.line, 8);
+  EXPECT_NE(e.message.find("did you mean 'contact.mu'"), std::string::npos) << e.message;
+}
+
+TEST(Config, UnknownSectionsAndServoKeysAreErrorsToo) {
+  auto e = expect_error(std::string(kBase) + "limit:\n  max_torque_nm: 1.0\n");
+  EXPECT_EQ(e.kind, Kind::kUnknownKey);
+  EXPECT_EQ(e.key, "limit");
+  EXPECT_EQ(e.line, 12);
+  EXPECT_NE(e.message.find("'limits'"), std::string::npos) << e.message;
+
+  e = expect_error(replace(kBase, "{id: 2, offset: 5", "{id: 2, ofset: 5"));
+  EXPECT_EQ(e.kind, Kind::kUnknownKey);
+  EXPECT_EQ(e.key, "servos[1].ofset");
+  EXPECT_EQ(e.line, 10);
+  EXPECT_NE(e.message.find("'offset'"), std::string::npos) << e.message;
+}
+
+TEST(Config, WrongTypesNameTheKeyAndWhatWasFound) {
+  struct Case {
+    std::string from, to, key;
+    int line;
+  };
+  const std::vector<Case> cases{
+      {"alpha: 0.5", "alpha: abc", "gait.alpha", 6},
+      {"alpha: 0.5", "alpha: \"0.5\"", "gait.alpha", 6},  // a quoted number is a string
+      {"links: 4", "links: 4.5", "robot.links", 2},
+      {"links: 4", "links: [4]", "robot.links", 2},
+      {"link_length: 0.1", "link_length: {a: 1}", "robot.link_length", 3},
+      {"link_mass: 0.2", "link_mass: [0.1, x, 0.3, 0.4]", "robot.link_mass[1]", 4},
+      {"{id: 3,", "{id: three,", "servos[2].id", 11},
+  };
+  for (const auto& c : cases) {
+    const auto e = expect_error(replace(kBase, c.from, c.to));
+    EXPECT_EQ(e.kind, Kind::kWrongType) << c.to << ": " << e.describe();
+    EXPECT_EQ(e.key, c.key) << c.to;
+    EXPECT_EQ(e.line, c.line) << c.to;
+  }
+  const auto e = expect_error(std::string(kBase) + "limits:\n  check_stability: maybe\n");
+  EXPECT_EQ(e.describe(),
+            "test.yaml:13: limits.check_stability: expected true or false, got 'maybe'");
+}
+
+TEST(Config, ImpossibleValuesAreRefusedWithTheReason) {
+  struct Case {
+    std::string extra;  // appended sections, or a replacement "from=>to"
+    std::string key;
+    std::string says;
+  };
+  const std::vector<Case> cases{
+      {"links: 4=>links: 1", "robot.links", "2..64"},
+      {"link_length: 0.1=>link_length: -0.1", "robot.link_length", "> 0 m"},
+      {"link_length: 0.1=>link_length: [0.1, 0.1, 0, 0.1]", "robot.link_length[2]", "> 0 m"},
+      {"link_length: 0.1=>link_length: [0.1, 0.1]", "robot.link_length", "4 links, got 2"},
+      {"link_mass: 0.2=>link_mass: 0", "robot.link_mass", "> 0 kg"},
+      {"alpha: 0.5=>alpha: 3.5", "gait.alpha", "(0, pi)"},
+      {"alpha: 0.5=>alpha: 0", "gait.alpha", "(0, pi)"},
+      {"kn: 2.0=>kn: -1", "gait.kn", "> 0"},
+      {"direction: -1=>direction: 0", "servos[1].direction", "1 or -1"},
+      {"direction: -1=>direction: 2", "servos[1].direction", "-1..1"},
+      {"offset: 5=>offset: 600", "servos[1].offset", "-512..511"},
+      {"{id: 3,=>{id: 1,", "servos[2].id", "already used by servos[0] (line 9)"},
+      {"{id: 3,=>{id: 254,", "servos[2].id", "0..253"},
+      {"  - {id: 3, offset: 0, direction: 1}\n=>", "servos", "need links - 1 = 3"},
+      {"loop:\n  rate_hz: 0\n", "loop.rate_hz", "(0, 1000]"},
+      {"loop:\n  rate_hz: -5\n", "loop.rate_hz", "(0, 1000]"},
+      {"loop:\n  approach_speed_dps: 400\n", "loop.approach_speed_dps", "max_joint_speed"},
+      {"loop:\n  on_fault: explode\n", "loop.on_fault", "hold | relax"},
+      {"bus:\n  baud: 700000\n", "bus.baud", "cannot run at 700000"},
+      {"bus:\n  return_delay_us: 3\n", "bus.return_delay_us", "even"},
+      {"contact:\n  mu: -0.1\n", "contact.mu", ">= 0"},
+      {"limits:\n  torque_margin: 1.0\n", "limits.torque_margin", "[0, 1)"},
+      {"limits:\n  max_torque_nm: 0\n", "limits.max_torque_nm", "> 0"},
+  };
+  for (const auto& c : cases) {
+    std::string text = kBase;
+    if (const auto arrow = c.extra.find("=>"); arrow != std::string::npos) {
+      text = replace(text, c.extra.substr(0, arrow), c.extra.substr(arrow + 2));
+    } else {
+      text += c.extra;
+    }
+    const auto e = expect_error(text);
+    EXPECT_EQ(e.kind, Kind::kBadValue) << c.extra << ": " << e.describe();
+    EXPECT_EQ(e.key, c.key) << c.extra;
+    EXPECT_GT(e.line, 0) << c.extra;
+    EXPECT_NE(e.message.find(c.says), std::string::npos) << c.extra << ": " << e.describe();
+  }
+}
+
+TEST(Config, GaitProfilesCheckTheirOwnParameters) {
+  const std::string paper = replace(kBase, "kn: 2.0", "kn: 2.0\n  profile: paper\n  accel: 0");
+  auto e = expect_error(paper);
+  EXPECT_EQ(e.key, "gait.accel");
+  EXPECT_NE(e.message.find("eq. 49"), std::string::npos);
+
+  e = expect_error(replace(kBase, "kn: 2.0", "kn: 2.0\n  ramp: 0"));
+  EXPECT_EQ(e.key, "gait.ramp");
+  e = expect_error(replace(kBase, "kn: 2.0", "kn: 2.0\n  duration: 3\n  ramp: 2"));
+  EXPECT_EQ(e.key, "gait.ramp");
+  EXPECT_NE(e.message.find("do not fit"), std::string::npos) << e.message;
+  e = expect_error(replace(kBase, "kn: 2.0", "kn: 2.0\n  wave_speed: 0"));
+  EXPECT_EQ(e.key, "gait.wave_speed");
+  e = expect_error(replace(kBase, "kn: 2.0", "kn: 2.0\n  profile: walk"));
+  EXPECT_EQ(e.key, "gait.profile");
+  EXPECT_NE(e.message.find("paper | continuous"), std::string::npos);
+}
+
+TEST(Config, TheCentreOfMassMustLieOnTheLink) {
+  const auto e =
+      expect_error(replace(kBase, "link_mass: 0.2", "link_mass: 0.2\n  com_offset: 0.15"));
+  EXPECT_EQ(e.kind, Kind::kBadValue);
+  EXPECT_EQ(e.key, "robot.com_offset");
+  EXPECT_EQ(e.line, 5);
+}
+
+TEST(Config, RequiredKeysMissingAreNamed) {
+  auto e = expect_error(replace(kBase, "  links: 4\n", ""));
+  EXPECT_EQ(e.kind, Kind::kMissing);
+  EXPECT_EQ(e.key, "robot.links");
+  EXPECT_EQ(e.line, 2);  // the robot mapping starts on its first key
+
+  e = expect_error("robot: {links: 2, link_length: 0.1, link_mass: 0.1}\n");
+  EXPECT_EQ(e.kind, Kind::kMissing);
+  EXPECT_EQ(e.key, "gait");
+
+  e = expect_error("");
+  EXPECT_EQ(e.kind, Kind::kMissing);
+}
+
+TEST(Config, ADuplicateKeyIsAnError) {
+  const auto e = expect_error(replace(kBase, "  kn: 2.0\n", "  kn: 2.0\n  kn: 1.0\n"));
+  EXPECT_EQ(e.kind, Kind::kDuplicateKey);
+  EXPECT_EQ(e.key, "gait.kn");
+  EXPECT_EQ(e.line, 8);
+  EXPECT_NE(e.message.find("line 7"), std::string::npos) << e.message;
+}
+
+TEST(Config, BrokenYamlGivesItsLine) {
+  const auto e = expect_error(replace(kBase, "  kn: 2.0\n", "  kn: [2.0\n"));
+  EXPECT_EQ(e.kind, Kind::kSyntax);
+  EXPECT_GT(e.line, 6);
+  EXPECT_EQ(e.describe().rfind("test.yaml:", 0), 0U) << e.describe();
+}
+
+TEST(Config, AMissingFileIsAnIoError) {
+  const auto r = snake3::config::load_config("/nonexistent/robot.yaml");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().kind, Kind::kIo);
+  EXPECT_EQ(r.error().describe().rfind("/nonexistent/robot.yaml: ", 0), 0U);
+}
+
+TEST(ConfigOverrides, SetReplacesAValueBeforeValidation) {
+  const auto r = parse_config(kBase, "t.yaml",
+                              std::vector<std::string>{"gait.alpha=0.3", "loop.rate_hz=50",
+                                                       "servos.1.id=7", "robot.name=test bed"});
+  ASSERT_TRUE(r.has_value()) << r.error().describe();
+  EXPECT_DOUBLE_EQ(r->gait.alpha_rad, 0.3);
+  EXPECT_DOUBLE_EQ(r->loop.rate_hz, 50.0);  // a section the file did not have
+  EXPECT_EQ(r->servos[1].id, 7);
+  EXPECT_EQ(r->robot.name, "test bed");
+}
+
+TEST(ConfigOverrides, TheLastSetWinsAndListsCanBeGiven) {
+  const auto r = parse_config(
+      kBase, "t.yaml",
+      std::vector<std::string>{"gait.kn=1", "gait.kn=1.5", "robot.link_length=[0.1,0.2,0.1,0.2]"});
+  ASSERT_TRUE(r.has_value()) << r.error().describe();
+  EXPECT_DOUBLE_EQ(r->gait.kn, 1.5);
+  EXPECT_DOUBLE_EQ(r->robot.link_length_m[1], 0.2);
+  EXPECT_NEAR(r->gait.body_length_m, 0.6, 1e-12);
+}
+
+TEST(ConfigOverrides, ABadValueNamesTheSetAndTheKey) {
+  auto e = expect_error(kBase, {"gait.alpha=abc"});
+  EXPECT_EQ(e.kind, Kind::kWrongType);
+  EXPECT_EQ(e.describe(), "--set gait.alpha=abc: gait.alpha: expected a number, got 'abc'");
+
+  e = expect_error(kBase, {"loop.rate_hz=0"});
+  EXPECT_EQ(e.kind, Kind::kBadValue);
+  EXPECT_EQ(e.override_text, "loop.rate_hz=0");
+  EXPECT_EQ(e.key, "loop.rate_hz");
+
+  e = expect_error(kBase, {"servos.2.id=1"});
+  EXPECT_EQ(e.key, "servos[2].id");
+  EXPECT_EQ(e.override_text, "servos.2.id=1");
+  EXPECT_NE(e.message.find("already used"), std::string::npos);
+}
+
+TEST(ConfigOverrides, AnUnknownKeyInASetIsSpelledOut) {
+  const auto e = expect_error(kBase, {"gait.alpah=0.4"});
+  EXPECT_EQ(e.kind, Kind::kUnknownKey);
+  EXPECT_EQ(e.describe(),
+            "--set gait.alpah=0.4: gait.alpah: unknown key (did you mean 'gait.alpha'?)");
+}
+
+TEST(ConfigOverrides, ChangingTheLinkCountChecksTheServoList) {
+  const auto e = expect_error(kBase, {"robot.links=5"});
+  EXPECT_EQ(e.key, "servos");
+  EXPECT_EQ(e.line, 9);  // the servo list in the file is what no longer fits
+  EXPECT_NE(e.message.find("need links - 1 = 4"), std::string::npos) << e.message;
+}
+
+TEST(ConfigOverrides, MalformedSetsAreRefused) {
+  for (const std::string bad : {"gait.alpha", "=3", "gait..alpha=1", "robot.links.x=1",
+                                "servos.9.id=1", "servos.x.id=1", "gait.alpha=[1"}) {
+    const auto e = expect_error(kBase, {bad});
+    EXPECT_EQ(e.kind, Kind::kOverride) << bad << ": " << e.describe();
+    EXPECT_EQ(e.override_text, bad);
+  }
+}
+
+}  // namespace
