@@ -38,6 +38,10 @@ std::string_view to_string(SimBackend v) {
   return v == SimBackend::kSimple ? "simple" : "physics";
 }
 
+std::string_view to_string(SupportRule v) {
+  return v == SupportRule::kOutermost ? "outermost" : "minimum-norm";
+}
+
 std::string_view to_string(ConfigError::Kind k) {
   switch (k) {
     case ConfigError::Kind::kIo:
@@ -103,7 +107,7 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
         "joint_axis_height", "link_end"}},
       {"gait",
        {"alpha", "kn", "body_length", "profile", "duration", "accel", "wave_speed", "ramp"}},
-      {"contact", {"mu", "gravity"}},
+      {"contact", {"mu", "gravity", "support_rule", "touch_tolerance"}},
       {"limits",
        {"joint_range_deg", "max_joint_speed_dps", "max_torque_nm", "torque_margin",
         "check_stability"}},
@@ -447,9 +451,9 @@ RobotConfig read_robot(const Ctx& ctx, const YAML::Node& root) {
   RobotConfig c;
   c.name = r.string("name", c.name);
   if (!r.has("links")) r.missing("links");
-  // 64 links is far beyond any chain a Dynamixel bus drives at a useful rate; the bound keeps
-  // a typo (links: 900) from allocating a model of that size.
-  c.links = r.int_in("links", 0, 2, 64);
+  // 32 = the gait library's kMaxLinks (fixed-size per-sample storage); far beyond any chain a
+  // Dynamixel bus drives at a useful rate.
+  c.links = r.int_in("links", 0, 2, 32);
   const auto n = static_cast<std::size_t>(c.links);
   c.link_length_m = r.per_link("link_length", n, true);
   require_each(
@@ -546,6 +550,12 @@ ContactConfig read_contact(const Ctx& ctx, const YAML::Node& root) {
   require(r, "mu", c.mu >= 0.0, "a friction coefficient must be >= 0, got " + fmt_num(c.mu));
   c.gravity_mps2 = r.number("gravity", c.gravity_mps2);
   require(r, "gravity", c.gravity_mps2 > 0.0, "must be > 0 m/s^2, got " + fmt_num(c.gravity_mps2));
+  c.support_rule = r.choice("support_rule", 0, {"outermost", "minimum-norm"}) == 0
+                       ? SupportRule::kOutermost
+                       : SupportRule::kMinimumNorm;
+  c.touch_tolerance_m = r.number("touch_tolerance", c.touch_tolerance_m);
+  require(r, "touch_tolerance", c.touch_tolerance_m > 0.0,
+          "must be > 0 m, got " + fmt_num(c.touch_tolerance_m));
   return c;
 }
 

@@ -29,16 +29,20 @@ enum class Profile { kPaper, kContinuous };  // eq. 49 | constant wave speed wit
 enum class OnFault { kHold, kRelax };        // what the loop does with the servos on a fault
 enum class Feedback { kFull, kRoundRobin };  // read every servo each tick, or one a tick
 enum class SimBackend { kSimple, kPhysics };
+// Three or more supports at once make the load split statically indeterminate (issue 4):
+// the paper's two outermost supports, or the least-squares split over all of them.
+enum class SupportRule { kOutermost, kMinimumNorm };
 
 [[nodiscard]] std::string_view to_string(LinkEnd v);
 [[nodiscard]] std::string_view to_string(Profile v);
 [[nodiscard]] std::string_view to_string(OnFault v);
 [[nodiscard]] std::string_view to_string(Feedback v);
 [[nodiscard]] std::string_view to_string(SimBackend v);
+[[nodiscard]] std::string_view to_string(SupportRule v);
 
 struct RobotConfig {
   std::string name = "unnamed";
-  int links = 0;                      // n >= 2
+  int links = 0;                      // n, 2..32 (the gait library's kMaxLinks)
   std::vector<double> link_length_m;  // n entries (a scalar in the file is repeated)
   std::vector<double> link_mass_kg;   // n entries
   std::vector<double> com_offset_m;   // n entries, from the link's rear joint; default l/2
@@ -66,6 +70,8 @@ struct GaitConfig {
 struct ContactConfig {
   double mu = 0.3;  // Coulomb friction coefficient (eq. 28), >= 0
   double gravity_mps2 = 9.81;
+  SupportRule support_rule = SupportRule::kOutermost;  // `outermost | minimum-norm`
+  double touch_tolerance_m = 1e-3;  // a body point this close to the ground line touches it
 };
 
 struct LimitsConfig {

@@ -191,7 +191,8 @@ TEST(Config, ImpossibleValuesAreRefusedWithTheReason) {
     std::string says;
   };
   const std::vector<Case> cases{
-      {"links: 4=>links: 1", "robot.links", "2..64"},
+      {"links: 4=>links: 1", "robot.links", "2..32"},
+      {"links: 4=>links: 33", "robot.links", "2..32"},
       {"link_length: 0.1=>link_length: -0.1", "robot.link_length", "> 0 m"},
       {"link_length: 0.1=>link_length: [0.1, 0.1, 0, 0.1]", "robot.link_length[2]", "> 0 m"},
       {"link_length: 0.1=>link_length: [0.1, 0.1]", "robot.link_length", "4 links, got 2"},
@@ -212,6 +213,8 @@ TEST(Config, ImpossibleValuesAreRefusedWithTheReason) {
       {"bus:\n  baud: 700000\n", "bus.baud", "cannot run at 700000"},
       {"bus:\n  return_delay_us: 3\n", "bus.return_delay_us", "even"},
       {"contact:\n  mu: -0.1\n", "contact.mu", ">= 0"},
+      {"contact:\n  support_rule: middle\n", "contact.support_rule", "outermost | minimum-norm"},
+      {"contact:\n  touch_tolerance: 0\n", "contact.touch_tolerance", "> 0 m"},
       {"limits:\n  torque_margin: 1.0\n", "limits.torque_margin", "[0, 1)"},
       {"limits:\n  max_torque_nm: 0\n", "limits.max_torque_nm", "> 0"},
   };
