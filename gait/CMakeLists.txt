@@ -2,7 +2,8 @@
 # Pure library: no I/O, no logging, no allocation in per-sample paths, time as an argument.
 add_library(snake3_gait
   src/params.cpp
-  src/trajectory.cpp)
+  src/trajectory.cpp
+  src/model.cpp)
 target_include_directories(snake3_gait PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_gait PUBLIC Eigen3::Eigen)
 snake3_target_defaults(snake3_gait)
