@@ -11,6 +11,9 @@ option(SNAKE3_SANITIZE "Build with ASan + UBSan" OFF)
 option(SNAKE3_BUILD_TESTS "Build the test suite" ON)
 option(SNAKE3_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(SNAKE3_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+# `snake3 plan --plot` (PNG plots through cairo). OFF in the cross preset: the board has no use
+# for plots, and cairo would bring X11, fontconfig and freetype into its bundle.
+option(SNAKE3_WITH_PLOT "Build snake3 plan --plot (links cairo)" ON)
 
 # Executables of every module land in <build>/bin (issue contract: build/bin/snake3, build/bin/dxl-sim).
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -46,3 +49,6 @@ add_subdirectory(firmware)
 if(SNAKE3_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# Install rules and the CPack archive (for the board: with its shared libraries and loader).
+include(Snake3Package)
