@@ -1,1 +1,20 @@
 # sim_bus/: simulated AX-12 chain, in-process port and the dxl-sim daemon (target snake3_sim_bus).
+# Links the hal *interfaces* and yaml-cpp only: its packet codec is its own, not the driver's.
+add_library(snake3_sim_bus STATIC
+  src/packet.cpp
+  src/ax12_servo.cpp
+  src/load_model.cpp
+  src/chain.cpp
+  src/chain_config.cpp
+  src/virtual_bus.cpp)
+target_include_directories(snake3_sim_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(snake3_sim_bus PUBLIC snake3_hal PRIVATE yaml-cpp)
+snake3_target_defaults(snake3_sim_bus)
+
+# build/bin/dxl-sim: the chain on a pseudo-terminal.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dxl_sim_main.cpp)
+  add_executable(dxl-sim dxl_sim_main.cpp)
+  target_link_libraries(dxl-sim PRIVATE snake3_sim_bus spdlog::spdlog fmt::fmt)
+  snake3_target_defaults(dxl-sim)
+  install(TARGETS dxl-sim RUNTIME DESTINATION bin)
+endif()

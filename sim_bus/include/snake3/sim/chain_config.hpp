@@ -1,0 +1,82 @@
+#pragma once
+// The description of a simulated chain: which servos, their initial registers, the faults, the
+// seed. Built from flags (dxl-sim) or from a YAML file:
+//
+//   seed: 7
+//   bus_baud: 1000000          # bps the master uses (in-process: the port's set_baud wins)
+//   echo: false                # TX/RX-tied wiring: the master hears its own bytes
+//   wire_timing: true          # in-process default; dxl-sim default false (--wire-timing)
+//   ids: 1-8                   # and/or a servos list
+//   defaults: {return_delay_time: 0, status_return_level: 1}   # register name or address
+//   servos:
+//     - {id: 3, registers: {present_position: 300, baud_rate: 34}}
+//   faults:
+//     drop: 0.01               # probability a reply is lost
+//     corrupt: 0.001           # probability a reply byte has a bit flipped
+//     delay_us: 0              # extra delay before every reply
+//     silent: [{id: 3, at: 2.5}]            # s of simulated (dxl-sim: real) time
+//     stuck:  [{id: 4, at: 1.0}]
+//     alarm:  [{id: 2, kind: overload, at: 0.5}]   # overload | overheat | voltage
+//     vanish_at: 10.0          # the bus disappears (the pty closes)
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "snake3/hal/clock.hpp"
+#include "snake3/hal/result.hpp"
+#include "snake3/sim/ax12_servo.hpp"
+
+namespace snake3::sim {
+
+struct TimedFault {
+  std::uint8_t id = 0;
+  hal::Nanos at{0};
+};
+struct AlarmFault {
+  std::uint8_t id = 0;
+  AlarmKind kind = AlarmKind::kOverload;
+  hal::Nanos at{0};
+};
+
+struct FaultConfig {
+  double drop_probability = 0.0;
+  double corrupt_probability = 0.0;
+  hal::Nanos reply_delay{0};
+  std::vector<TimedFault> silent;
+  std::vector<TimedFault> stuck;
+  std::vector<AlarmFault> alarms;
+  std::optional<hal::Nanos> vanish_at;
+};
+
+struct ServoConfig {
+  std::uint8_t id = 1;
+  // (address, value) applied in address order after power-on, bypassing access rights.
+  std::vector<std::pair<std::uint8_t, std::uint16_t>> registers;
+};
+
+struct ChainConfig {
+  std::vector<ServoConfig> servos;
+  std::uint32_t bus_baud = 1'000'000;
+  bool echo = false;
+  bool wire_timing = true;
+  std::uint64_t seed = 1;
+  ServoOptions servo_options{};
+  FaultConfig faults;
+
+  // Factory-default servos with these IDs.
+  [[nodiscard]] static ChainConfig with_ids(const std::vector<int>& ids);
+};
+
+// "1-8", "1,3,5-7" -> sorted unique IDs in 0..253; empty on a malformed list.
+[[nodiscard]] std::optional<std::vector<int>> parse_ids(std::string_view s);
+// "overload" | "overheat" | "voltage".
+[[nodiscard]] std::optional<AlarmKind> parse_alarm_kind(std::string_view s);
+
+// Errors name the file, the line and the key.
+[[nodiscard]] Result<ChainConfig, std::string> load_chain_config(const std::string& path);
+[[nodiscard]] Result<ChainConfig, std::string> parse_chain_config(const std::string& yaml_text,
+                                                                  const std::string& origin);
+
+}  // namespace snake3::sim

@@ -1,0 +1,4 @@
+# tests/sim_bus: the virtual AX-12 chain (unit), its transports (integration), conformance.
+snake3_add_gtest(test_sim_packet SOURCES test_packet.cpp LIBS snake3_sim_bus LABELS unit)
+snake3_add_gtest(test_sim_vectors SOURCES test_vectors.cpp LIBS snake3_sim_bus LABELS unit conformance)
+snake3_add_gtest(test_ax12_servo SOURCES test_ax12_servo.cpp LIBS snake3_sim_bus LABELS unit)
