@@ -3,7 +3,9 @@
 add_library(snake3_gait
   src/params.cpp
   src/trajectory.cpp
-  src/model.cpp)
+  src/model.cpp
+  src/locomotion.cpp
+  src/plan.cpp)
 target_include_directories(snake3_gait PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_gait PUBLIC Eigen3::Eigen)
 snake3_target_defaults(snake3_gait)
