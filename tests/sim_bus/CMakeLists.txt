@@ -2,3 +2,8 @@
 snake3_add_gtest(test_sim_packet SOURCES test_packet.cpp LIBS snake3_sim_bus LABELS unit)
 snake3_add_gtest(test_sim_vectors SOURCES test_vectors.cpp LIBS snake3_sim_bus LABELS unit conformance)
 snake3_add_gtest(test_ax12_servo SOURCES test_ax12_servo.cpp LIBS snake3_sim_bus LABELS unit)
+if(TARGET dxl-sim)
+  snake3_add_gtest(test_dxl_sim SOURCES test_dxl_sim.cpp LIBS snake3_sim_bus LABELS integration)
+  target_compile_definitions(test_dxl_sim PRIVATE DXL_SIM_PATH="$<TARGET_FILE:dxl-sim>")
+  add_dependencies(test_dxl_sim dxl-sim)
+endif()
