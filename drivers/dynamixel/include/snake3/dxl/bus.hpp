@@ -1,0 +1,176 @@
+#pragma once
+// The Protocol 1.0 bus master over the hal interfaces (serial port, clock, direction pin).
+//
+// Timing: a reply is waited for only when one will come (broadcast: never; status return
+// level 0: PING only; 1: PING and READ; 2: everything), and only for as long as it can take:
+//
+//   timeout = wire(instruction) + return delay + wire(reply) + reply_margin + os_latency
+//
+// at the port's current baud (10 bit times a byte). The return delay is what the master knows
+// of the servo's register 5 (factory 500 us until told otherwise with set_return_delay() or a
+// write to register 5 through this bus). So an absent servo costs about a millisecond at
+// 1 Mbps with factory settings, ~0.6 ms with return delay 0, never tens of milliseconds.
+//
+// Not thread-safe: one Bus per port, used from one thread (the control loop).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "snake3/dxl/error_bits.hpp"
+#include "snake3/dxl/packet.hpp"
+#include "snake3/dxl/status_parser.hpp"
+#include "snake3/hal/clock.hpp"
+#include "snake3/hal/direction_pin.hpp"
+#include "snake3/hal/result.hpp"
+#include "snake3/hal/serial_port.hpp"
+
+namespace snake3::dxl {
+
+enum class BusError : std::uint8_t {
+  kTimeout,    // no reply (nothing, or only garbage) by the deadline
+  kChecksum,   // a reply came with a wrong checksum (and no good one after it)
+  kWrongId,    // a well-formed reply from another ID
+  kCollision,  // echo mode: the bytes heard back were not the bytes sent (or too few)
+  kTruncated,  // the deadline passed in the middle of a reply
+  kBadReply,   // a well-formed reply of the wrong length for the request
+  kPort,       // the serial port failed: see Bus::last_port_error()
+  kPin,        // the direction pin failed
+  kRefused,    // nothing sent: a bad argument, a value outside a register's range, or a goal
+               // outside the guard set with set_goal_limits()
+};
+[[nodiscard]] std::string_view to_string(BusError e);
+
+// What a servo said: its error bits, or (replied == false) nothing because no reply was due.
+struct Reply {
+  ErrorBits error{};
+  bool replied = false;
+};
+using BusResult = Result<Reply, BusError>;
+
+struct BusOptions {
+  // The adapter hears its own bytes (TX tied to RX): read them back, verify, discard.
+  bool echo = false;
+  // Added to wire time + return delay (config bus.reply_margin_us).
+  hal::Nanos reply_margin = std::chrono::microseconds{200};
+  // Allowance for the OS between the last byte on the wire and read() returning it: the tty
+  // flip-buffer work and a wake-up, ~50..300 us on a Mini2440 UART or a pty. A USB adapter
+  // needs its latency timer (FTDI: 16 ms by default; set 1 ms) added here.
+  hal::Nanos os_latency = std::chrono::microseconds{300};
+  // Extra attempts for idempotent requests (PING, READ) after a timeout or a bad reply.
+  int retries = 2;
+  // What the master assumes of a servo it has not been told about: the factory settings.
+  std::uint8_t default_status_return_level = 2;
+  std::uint32_t default_return_delay_us = 500;
+  // Wait for the transmit queue to drain before switching the direction pin to RX.
+  bool drain_before_rx = true;
+};
+
+struct BusStats {
+  std::uint64_t packets_sent = 0;
+  std::uint64_t bytes_sent = 0;
+  std::uint64_t packets_received = 0;  // good replies
+  std::uint64_t bytes_received = 0;    // everything read, echo included
+  std::uint64_t timeouts = 0;
+  std::uint64_t checksum_errors = 0;
+  std::uint64_t wrong_ids = 0;
+  std::uint64_t truncated = 0;
+  std::uint64_t collisions = 0;
+  std::uint64_t retries = 0;
+  std::uint64_t refused = 0;
+};
+
+struct ScanHit {
+  std::uint8_t id;
+  std::uint16_t model;
+  std::uint8_t firmware;
+  std::uint32_t baud;  // the port's rate when found
+  ErrorBits error;     // the error bits of the reply
+};
+
+class Bus {
+ public:
+  Bus(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, BusOptions options = {});
+
+  // PING: replies at every status return level (unless broadcast).
+  BusResult ping(std::uint8_t id);
+  // Pings each ID; for each that answers, reads Model Number and Firmware Version.
+  [[nodiscard]] std::vector<ScanHit> scan(std::span<const std::uint8_t> ids);
+  // scan() at every AX rate the port accepts (kAxStandardBauds), then restores the baud.
+  [[nodiscard]] std::vector<ScanHit> scan_all_bauds(std::span<const std::uint8_t> ids);
+
+  // READ out.size() bytes from `address` into `out` (1..50 bytes).
+  BusResult read(std::uint8_t id, std::uint8_t address, std::span<std::uint8_t> out);
+  BusResult write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data);
+  BusResult reg_write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data);
+  BusResult action(std::uint8_t id = kBroadcastId);
+  // Factory reset: afterwards the servo has ID 1 and factory settings (the master's
+  // assumptions about `id` go back to the defaults).
+  BusResult reset(std::uint8_t id);
+  // One packet to all: each entry's data is `data_len` bytes from `address`. Never a reply.
+  BusResult sync_write(std::uint8_t address, std::uint8_t data_len,
+                       std::span<const SyncEntry> entries);
+
+  // What the master assumes about a servo (it does not write the servo). A write through this
+  // bus to register 16 or 5 updates them itself.
+  void set_status_return_level(std::uint8_t id, std::uint8_t level);
+  void set_return_delay(std::uint8_t id, std::uint32_t us);
+  [[nodiscard]] std::uint8_t status_return_level(std::uint8_t id) const;
+  [[nodiscard]] std::uint32_t return_delay_us(std::uint8_t id) const;
+
+  // Goal guard: any WRITE / REG_WRITE / SYNC_WRITE putting Goal Position (30) of `id` outside
+  // [min_units, max_units] is refused with kRefused before a byte is sent.
+  void set_goal_limits(std::uint8_t id, std::uint16_t min_units, std::uint16_t max_units);
+  void clear_goal_limits(std::uint8_t id);
+
+  // Whether a servo at `id` replies to `instruction` at its (assumed) status return level.
+  [[nodiscard]] bool expects_reply(std::uint8_t id, Instruction instruction) const;
+  // How long after starting to send `instruction_bytes` the master waits for a reply of
+  // `reply_bytes` from `id` at the current baud (see the file comment).
+  [[nodiscard]] hal::Nanos reply_timeout(std::uint8_t id, std::size_t instruction_bytes,
+                                         std::size_t reply_bytes) const;
+
+  [[nodiscard]] const BusStats& stats() const { return stats_; }
+  [[nodiscard]] const ParserStats& parser_stats() const { return parser_.stats(); }
+  [[nodiscard]] hal::SerialError last_port_error() const { return last_port_error_; }
+  [[nodiscard]] const BusOptions& options() const { return options_; }
+  [[nodiscard]] hal::SerialPort& port() { return port_; }
+
+ private:
+  struct ServoAssumptions {
+    std::uint8_t status_return_level;
+    std::uint32_t return_delay_us;
+    bool guarded = false;
+    std::uint16_t goal_min = 0;
+    std::uint16_t goal_max = 1023;
+  };
+
+  // Sends `packet`; if a reply is due, waits for it and copies its parameters to `out`
+  // (which must then be exactly the reply's parameter count).
+  BusResult transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent);
+  BusResult transact_once(const Packet& packet, std::span<std::uint8_t> out);
+  BusResult send(const Packet& packet);
+  // Verifies the echo of `packet`, then returns any bytes after it in rx_[0..*extra).
+  BusResult consume_echo(const Packet& packet, hal::Nanos deadline, std::size_t& extra);
+  BusResult port_failure(hal::SerialError e);
+  [[nodiscard]] bool goal_allowed(std::uint8_t id, std::uint8_t address,
+                                  std::span<const std::uint8_t> data) const;
+  BusResult write_like(Instruction instruction, std::uint8_t id, std::uint8_t address,
+                       std::span<const std::uint8_t> data);
+  void note_written(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data);
+  BusResult refuse();
+
+  hal::SerialPort& port_;
+  hal::Clock& clock_;
+  hal::DirectionPin& pin_;
+  BusOptions options_;
+  BusStats stats_{};
+  StatusParser parser_{};
+  hal::SerialError last_port_error_ = hal::SerialError::kNotOpen;
+  std::array<ServoAssumptions, kMaxId + 1> servos_{};
+  std::array<std::uint8_t, kMaxPacketSize> rx_{};
+};
+
+}  // namespace snake3::dxl

@@ -1,0 +1,85 @@
+#pragma once
+// Protocol 1.0 instruction packets, encoded into fixed buffers: no heap per packet
+// (STYLE.md habit 5). Framing only, no I/O. Source: reference/dynamixel-protocol1.md.
+//
+//   FF FF ID LEN INST P1..PN CK,   LEN = N + 2,   CK = ~(ID + LEN + INST + sum P) & 0xFF
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "snake3/hal/result.hpp"
+
+namespace snake3::dxl {
+
+enum class Instruction : std::uint8_t {
+  kPing = 0x01,
+  kRead = 0x02,
+  kWrite = 0x03,
+  kRegWrite = 0x04,
+  kAction = 0x05,
+  kReset = 0x06,
+  kSyncWrite = 0x83,
+};
+
+inline constexpr std::uint8_t kBroadcastId = 0xFE;
+inline constexpr std::uint8_t kMaxId = 253;
+inline constexpr std::uint8_t kHeaderByte = 0xFF;
+// LEN is one byte, so a packet is at most 4 + 255 bytes.
+inline constexpr std::size_t kMaxPacketSize = 4 + 255;
+// Bytes of a packet other than its parameters: FF FF ID LEN INST/ERR ... CK.
+inline constexpr std::size_t kPacketOverhead = 6;
+
+// A finished packet: the bytes to put on the wire.
+struct Packet {
+  std::array<std::uint8_t, kMaxPacketSize> bytes{};
+  std::size_t size = 0;
+
+  [[nodiscard]] std::span<const std::uint8_t> span() const { return {bytes.data(), size}; }
+  [[nodiscard]] std::uint8_t id() const { return bytes[2]; }
+  [[nodiscard]] Instruction instruction() const { return static_cast<Instruction>(bytes[4]); }
+};
+
+enum class EncodeError : std::uint8_t {
+  kBadId,      // not 0..253 (or broadcast where a reply is needed, or in a SYNC_WRITE entry)
+  kBadLength,  // no data, a READ count of 0, a SYNC_WRITE entry of the wrong size
+  kTooLong,    // LEN would exceed 255
+};
+[[nodiscard]] std::string_view to_string(EncodeError e);
+
+using Encoded = Result<Packet, EncodeError>;
+
+// ~(sum of `body`) & 0xFF, body = ID .. last parameter.
+[[nodiscard]] constexpr std::uint8_t checksum(std::span<const std::uint8_t> body) {
+  unsigned sum = 0;
+  for (auto b : body) sum += b;
+  return static_cast<std::uint8_t>(~sum & 0xFFU);
+}
+
+[[nodiscard]] Encoded encode_ping(std::uint8_t id);
+// READ of `count` bytes from `address`. Broadcast is refused: nobody would reply.
+[[nodiscard]] Encoded encode_read(std::uint8_t id, std::uint8_t address, std::uint8_t count);
+[[nodiscard]] Encoded encode_write(std::uint8_t id, std::uint8_t address,
+                                   std::span<const std::uint8_t> data);
+[[nodiscard]] Encoded encode_reg_write(std::uint8_t id, std::uint8_t address,
+                                       std::span<const std::uint8_t> data);
+[[nodiscard]] Encoded encode_action(std::uint8_t id = kBroadcastId);
+[[nodiscard]] Encoded encode_reset(std::uint8_t id);
+
+// One servo's share of a SYNC_WRITE: its ID and exactly `data_len` bytes.
+struct SyncEntry {
+  std::uint8_t id;
+  std::span<const std::uint8_t> data;
+};
+// SYNC_WRITE (always to broadcast, no reply): start address, L, then N x [ID, L bytes].
+[[nodiscard]] Encoded encode_sync_write(std::uint8_t address, std::uint8_t data_len,
+                                        std::span<const SyncEntry> entries);
+
+// Wire size of the status packet a servo sends in reply to `instruction` (READ: of `count`
+// bytes). Every other instruction gets an empty status (6 bytes).
+[[nodiscard]] constexpr std::size_t reply_size(Instruction instruction, std::uint8_t count = 0) {
+  return kPacketOverhead + (instruction == Instruction::kRead ? count : 0U);
+}
+
+}  // namespace snake3::dxl

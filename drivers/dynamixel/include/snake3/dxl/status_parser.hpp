@@ -1,0 +1,97 @@
+#pragma once
+// A streaming parser for Protocol 1.0 status packets: feed it bytes in any chunking, it calls
+// you back with every well-formed packet. No I/O, no heap, bounded work per byte.
+//
+// Resynchronisation: a candidate packet starts at FF FF. It is rejected on an impossible ID
+// (0xFE broadcast or 0xFF: a run of FF such as FF FF FF just moves the header along), an
+// impossible LEN (< 2, or more parameters than the AX-12 table holds) or a wrong checksum.
+// A rejected candidate's bytes after its first FF are scanned again, so a real packet that
+// began inside a corrupted or truncated one (a lost byte, line noise before a reply) is still
+// found. Every byte is examined at most once per rejection, and each rejection shortens the
+// rescan by a byte, so the work per byte is bounded by the packet size.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "snake3/dxl/control_table.hpp"
+#include "snake3/dxl/error_bits.hpp"
+#include "snake3/dxl/packet.hpp"
+
+namespace snake3::dxl {
+
+// A status packet can carry at most the whole control table (a READ of 50 bytes).
+inline constexpr std::size_t kMaxStatusParams = kAx12TableSize;
+
+struct StatusPacket {
+  std::uint8_t id = 0;
+  ErrorBits error{};
+  std::array<std::uint8_t, kMaxStatusParams> param_bytes{};
+  std::uint8_t param_count = 0;
+
+  [[nodiscard]] std::span<const std::uint8_t> params() const {
+    return {param_bytes.data(), param_count};
+  }
+  // Wire size of this packet.
+  [[nodiscard]] std::size_t wire_size() const { return kPacketOverhead + param_count; }
+};
+
+struct ParserStats {
+  std::uint64_t packets = 0;          // well-formed packets delivered
+  std::uint64_t checksum_errors = 0;  // candidates with a wrong checksum
+  std::uint64_t bad_headers = 0;      // candidates with an impossible ID or LEN
+  std::uint64_t garbage_bytes = 0;    // bytes skipped while looking for FF FF
+};
+
+class StatusParser {
+ public:
+  // Feeds `bytes`; calls on_packet(const StatusPacket&) for every packet completed, in order.
+  // The reference passed is valid only during the call.
+  template <class OnPacket>
+  void feed(std::span<const std::uint8_t> bytes, OnPacket&& on_packet) {
+    for (const auto b : bytes) push(b, on_packet);
+  }
+
+  // True while part of a candidate packet has been seen (a timeout now means "truncated").
+  [[nodiscard]] bool in_packet() const { return len_ != 0; }
+  // Drops any partial packet (the statistics are kept).
+  void reset() { len_ = 0; }
+
+  [[nodiscard]] const ParserStats& stats() const { return stats_; }
+
+ private:
+  enum class Step : std::uint8_t { kMore, kPacket, kReject };
+
+  template <class OnPacket>
+  void push(std::uint8_t byte, OnPacket& on_packet) {
+    // Bytes still to examine, next one on top. A rejection pushes the candidate's tail back.
+    std::array<std::uint8_t, kMaxPacketSize> pending;  // NOLINT: filled before read
+    std::size_t top = 0;
+    pending[top++] = byte;
+    while (top != 0) {
+      const std::uint8_t b = pending[--top];
+      switch (step(b)) {
+        case Step::kMore:
+          break;
+        case Step::kPacket:
+          on_packet(static_cast<const StatusPacket&>(packet_));
+          break;
+        case Step::kReject:
+          // Re-examine candidate bytes 1..len-1 (byte 0 was an FF that led nowhere).
+          for (std::size_t i = len_; i > 1; --i) pending[top++] = buf_[i - 1];
+          len_ = 0;
+          break;
+      }
+    }
+  }
+
+  Step step(std::uint8_t b);
+
+  // The candidate packet so far: buf_[0..len_). Enough for the largest accepted packet.
+  std::array<std::uint8_t, kPacketOverhead + kMaxStatusParams> buf_{};
+  std::size_t len_ = 0;
+  StatusPacket packet_{};
+  ParserStats stats_{};
+};
+
+}  // namespace snake3::dxl

@@ -1,0 +1,239 @@
+#include "snake3/hal/linux_serial_port.hpp"
+
+#include <fcntl.h>
+#include <libserial/SerialPort.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <ctime>
+#include <utility>
+
+#include "snake3/hal/linux_clock.hpp"
+
+namespace snake3::hal {
+
+namespace {
+
+using LibSerial::BaudRate;
+
+struct BaudEntry {
+  std::uint32_t bps;
+  BaudRate rate;
+};
+
+// Every libserial rate (= every termios B-constant on Linux) we accept.
+constexpr std::array<BaudEntry, 29> kBauds{{
+    {50, BaudRate::BAUD_50},           {75, BaudRate::BAUD_75},
+    {110, BaudRate::BAUD_110},         {134, BaudRate::BAUD_134},
+    {150, BaudRate::BAUD_150},         {200, BaudRate::BAUD_200},
+    {300, BaudRate::BAUD_300},         {600, BaudRate::BAUD_600},
+    {1200, BaudRate::BAUD_1200},       {1800, BaudRate::BAUD_1800},
+    {2400, BaudRate::BAUD_2400},       {4800, BaudRate::BAUD_4800},
+    {9600, BaudRate::BAUD_9600},       {19200, BaudRate::BAUD_19200},
+    {38400, BaudRate::BAUD_38400},     {57600, BaudRate::BAUD_57600},
+    {115200, BaudRate::BAUD_115200},   {230400, BaudRate::BAUD_230400},
+    {460800, BaudRate::BAUD_460800},   {500000, BaudRate::BAUD_500000},
+    {576000, BaudRate::BAUD_576000},   {921600, BaudRate::BAUD_921600},
+    {1000000, BaudRate::BAUD_1000000}, {1152000, BaudRate::BAUD_1152000},
+    {1500000, BaudRate::BAUD_1500000}, {2000000, BaudRate::BAUD_2000000},
+    {2500000, BaudRate::BAUD_2500000}, {3000000, BaudRate::BAUD_3000000},
+    {3500000, BaudRate::BAUD_3500000},
+}};
+
+const BaudEntry* find_baud(std::uint32_t bps) {
+  for (const auto& b : kBauds) {
+    if (b.bps == bps) return &b;
+  }
+  return nullptr;
+}
+
+timespec to_timespec(Nanos d) {
+  if (d.count() < 0) d = Nanos{0};
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(d.count() / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(d.count() % 1'000'000'000);
+  return ts;
+}
+
+bool is_disconnect_errno(int e) {
+  return e == EIO || e == ENXIO || e == ENODEV || e == EPIPE;
+}
+
+}  // namespace
+
+LinuxSerialPort::LinuxSerialPort() = default;
+
+LinuxSerialPort::~LinuxSerialPort() {
+  close();
+}
+
+bool LinuxSerialPort::supported_baud(std::uint32_t baud) {
+  return find_baud(baud) != nullptr;
+}
+
+SerialStatus LinuxSerialPort::open(std::string_view path, std::uint32_t baud) {
+  close();
+  const BaudEntry* b = find_baud(baud);
+  if (b == nullptr) return fail(SerialError::kBadBaud);
+  auto port = std::make_unique<LibSerial::SerialPort>();
+  try {
+    port->Open(std::string(path));
+  } catch (...) {  // OpenFailed, AlreadyOpen, std::runtime_error from TIOCEXCL/tcgetattr
+    return fail(SerialError::kOpenFailed);
+  }
+  try {
+    port->SetBaudRate(b->rate);
+    port->SetCharacterSize(LibSerial::CharacterSize::CHAR_SIZE_8);
+    port->SetParity(LibSerial::Parity::PARITY_NONE);
+    port->SetStopBits(LibSerial::StopBits::STOP_BITS_1);
+    port->SetFlowControl(LibSerial::FlowControl::FLOW_CONTROL_NONE);
+    port->SetVMin(0);
+    port->SetVTime(0);
+  } catch (...) {
+    try {
+      port->Close();
+    } catch (...) {  // closing a half-configured port: nothing more to do
+    }
+    return fail(SerialError::kBadBaud);
+  }
+  const int fd = port->GetFileDescriptor();
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags < 0 || ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) < 0) {
+    try {
+      port->Close();
+    } catch (...) {  // see above
+    }
+    return fail(SerialError::kOpenFailed);
+  }
+  port_ = std::move(port);
+  fd_ = fd;
+  baud_ = baud;
+  disconnected_ = false;
+  return {};
+}
+
+void LinuxSerialPort::close() {
+  if (port_) {
+    try {
+      port_->Close();
+    } catch (...) {  // the device may already be gone; the descriptor is released either way
+    }
+  }
+  port_.reset();
+  fd_ = -1;
+  disconnected_ = false;
+}
+
+bool LinuxSerialPort::is_open() const {
+  return fd_ >= 0;
+}
+
+SerialStatus LinuxSerialPort::set_baud(std::uint32_t baud) {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  const BaudEntry* b = find_baud(baud);
+  if (b == nullptr) return fail(SerialError::kBadBaud);
+  try {
+    port_->SetBaudRate(b->rate);
+  } catch (...) {
+    return fail(SerialError::kBadBaud);
+  }
+  baud_ = baud;
+  return {};
+}
+
+SerialCount LinuxSerialPort::write(std::span<const std::uint8_t> bytes) {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      // The output queue is full: wait for room, bounded (no flow control, so the queue
+      // always drains at the baud; a second without progress is a dead port).
+      pollfd p{fd_, POLLOUT, 0};
+      const timespec ts{1, 0};
+      const int r = ::ppoll(&p, 1, &ts, nullptr);
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) return fail(SerialError::kIo);
+      if ((p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) {
+        disconnected_ = true;
+        return fail(SerialError::kDisconnected);
+      }
+      continue;
+    }
+    if (n < 0 && is_disconnect_errno(errno)) {
+      disconnected_ = true;
+      return fail(SerialError::kDisconnected);
+    }
+    return fail(SerialError::kIo);
+  }
+  return done;
+}
+
+SerialCount LinuxSerialPort::read(std::span<std::uint8_t> buf, Nanos deadline) {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  if (buf.empty()) return std::size_t{0};
+  for (;;) {
+    // One look even when the deadline has passed: bytes that already arrived are returned.
+    const timespec ts = to_timespec(deadline - monotonic_now());
+    pollfd p{fd_, POLLIN, 0};
+    const int r = ::ppoll(&p, 1, &ts, nullptr);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      return fail(SerialError::kIo);
+    }
+    if (r == 0) return std::size_t{0};  // deadline
+    if ((p.revents & POLLNVAL) != 0) {
+      disconnected_ = true;
+      return fail(SerialError::kDisconnected);
+    }
+    // POLLIN first: data that arrived before a hang-up is still delivered.
+    if ((p.revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
+      const ssize_t n = ::read(fd_, buf.data(), buf.size());
+      if (n > 0) return static_cast<std::size_t>(n);
+      if (n == 0 || (n < 0 && is_disconnect_errno(errno)) ||
+          (p.revents & (POLLHUP | POLLERR)) != 0) {
+        disconnected_ = true;
+        return fail(SerialError::kDisconnected);
+      }
+      if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) {
+        if (monotonic_now() >= deadline) return std::size_t{0};
+        continue;
+      }
+      return fail(SerialError::kIo);
+    }
+  }
+}
+
+SerialStatus LinuxSerialPort::flush_input() {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  try {
+    port_->FlushInputBuffer();
+  } catch (...) {
+    return fail(SerialError::kIo);
+  }
+  return {};
+}
+
+SerialStatus LinuxSerialPort::drain_output() {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  try {
+    port_->DrainWriteBuffer();
+  } catch (...) {
+    return fail(SerialError::kIo);
+  }
+  return {};
+}
+
+}  // namespace snake3::hal
