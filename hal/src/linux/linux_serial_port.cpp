@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <libserial/SerialPort.h>
 #include <poll.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <array>
@@ -118,7 +119,22 @@ void LinuxSerialPort::close() {
   if (port_) {
     try {
       port_->Close();
-    } catch (...) {  // the device may already be gone; the descriptor is released either way
+    } catch (...) {
+      // libserial's Close() restores the saved termios first; on a hung-up device (USB
+      // unplugged, pty master closed) that fails with EIO, Close() throws and keeps the
+      // descriptor, and its noexcept destructor would then call Close() again and terminate.
+      // So put a live tty (a fresh pty master) under the dead descriptor's number and close
+      // again: the restore succeeds on the stand-in and the descriptor is released.
+      const int stand_in = ::posix_openpt(O_RDWR | O_NOCTTY);
+      if (stand_in >= 0) {
+        ::dup2(stand_in, fd_);
+        ::close(stand_in);
+      }
+      try {
+        port_->Close();
+      } catch (...) {  // nothing more can be done; the destructor below would terminate
+        (void)port_.release();
+      }
     }
   }
   port_.reset();
