@@ -80,7 +80,12 @@ class Planner {
       const double excess = value - limit;
       if (!worst || rank(kind) < rank(worst->kind) ||
           (kind == worst->kind && excess > worst->value - worst->limit)) {
-        worst = Violation{kind, joint, t, value, limit, {}};
+        worst = Violation{};
+        worst->kind = kind;
+        worst->joint = joint;
+        worst->t_s = t;
+        worst->value = value;
+        worst->limit = limit;
       }
     };
     const double dt = 1.0 / rate_hz;
@@ -166,24 +171,26 @@ std::optional<double> bisect(const RobotParams& r, const GaitParams& g, const Co
   return lo;
 }
 
-std::string find_fix(Violation::Kind kind, const RobotParams& r, const GaitParams& g,
-                     const ContactParams& c, const Limits& l, double rate_hz) {
+void find_fix(Violation& v, const RobotParams& r, const GaitParams& g, const ContactParams& c,
+              const Limits& l, double rate_hz) {
+  const Violation::Kind kind = v.kind;
   const auto alpha = bisect(r, g, c, l, rate_hz, 1e-3 * g.alpha_rad, g.alpha_rad,
-                            [](GaitParams& t, double v) { t.alpha_rad = v; });
+                            [](GaitParams& t, double x) { t.alpha_rad = x; });
+  if (alpha) v.fix_alpha_rad = std::floor(*alpha * 1000) / 1000;
   const std::string a_fix =
-      alpha ? "reduce gait.alpha below " + fmt("%.3f", std::floor(*alpha * 1000) / 1000) + " rad"
-            : std::string{};
+      alpha ? "reduce gait.alpha below " + fmt("%.3f", v.fix_alpha_rad) + " rad" : std::string{};
   std::string s_fix;
   if (kind != Violation::Kind::kJointRange) {
     const bool paper = g.profile == Profile::kPaper;
     const double base = paper ? g.accel_mps2 : g.wave_speed_mps;
-    const auto slow = bisect(r, g, c, l, rate_hz, 1e-2, 1.0, [&](GaitParams& t, double v) {
-      (paper ? t.accel_mps2 : t.wave_speed_mps) = base * v;
+    const auto slow = bisect(r, g, c, l, rate_hz, 1e-2, 1.0, [&](GaitParams& t, double x) {
+      (paper ? t.accel_mps2 : t.wave_speed_mps) = base * x;
     });
     if (slow) {
-      const double v = base * *slow;
-      s_fix = paper ? "slow the wave (gait.accel below " + fmt("%.4g", v * 0.999) + " m/s^2)"
-                    : "slow the wave (gait.wave_speed below " + fmt("%.4g", v * 0.999) + " m/s)";
+      v.fix_wave = std::stod(fmt("%.4g", base * *slow * 0.999));
+      v.fix_wave_key = paper ? "gait.accel" : "gait.wave_speed";
+      s_fix = "slow the wave (" + v.fix_wave_key + " below " + fmt("%.4g", v.fix_wave) +
+              (paper ? " m/s^2)" : " m/s)");
     }
   }
   std::string fix;
@@ -202,7 +209,7 @@ std::string find_fix(Violation::Kind kind, const RobotParams& r, const GaitParam
   } else if (kind == Violation::Kind::kJointTorque && s_fix.empty()) {
     fix += " (slowing the wave does not help: the load is mostly gravity)";
   }
-  return fix;
+  v.fix = fix;
 }
 
 }  // namespace
@@ -237,7 +244,7 @@ PlanResult plan(const RobotParams& robot, const GaitParams& gait, const ContactP
   PlanResult r;
   r.violation = Planner::run(robot, gait, contact, limits, rate_hz, &r.plan, false);
   if (r.violation) {
-    r.violation->fix = find_fix(r.violation->kind, robot, gait, contact, limits, rate_hz);
+    find_fix(*r.violation, robot, gait, contact, limits, rate_hz);
   }
   return r;
 }

@@ -2,3 +2,4 @@
 snake3_add_gtest(test_gait_trajectory SOURCES test_trajectory.cpp LIBS snake3_gait LABELS unit)
 snake3_add_gtest(test_gait_model SOURCES test_model.cpp LIBS snake3_gait LABELS unit)
 snake3_add_gtest(test_gait_locomotion SOURCES test_locomotion.cpp LIBS snake3_gait LABELS unit)
+snake3_add_gtest(test_gait_plan SOURCES test_plan.cpp LIBS snake3_gait LABELS unit)

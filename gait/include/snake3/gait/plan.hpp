@@ -34,6 +34,12 @@ struct Violation {
   double value = 0;  // SI: rad, rad/s, N m; stability: the CoM's distance outside its supports
   double limit = 0;  // SI, the usable limit (torque: max_torque_nm * (1 - torque_margin))
   std::string fix;   // e.g. "reduce gait.alpha below 0.41 rad or slow the wave (...)"
+  // The numbers behind `fix` (0 = that parameter cannot fix it): the largest alpha and the
+  // largest wave parameter (gait.accel for the paper profile, gait.wave_speed for the continuous
+  // one; key in fix_wave_key) at which the whole gait passes, by bisection; each was checked.
+  double fix_alpha_rad = 0;
+  double fix_wave = 0;
+  std::string fix_wave_key;
 
   // "joint 4 needs 1.71 N·m at t = 3.20 s > 1.50 N·m; reduce gait.alpha below 0.41 rad or slow
   // the wave (gait.wave_speed below 0.031 m/s)"

@@ -1,0 +1,211 @@
+// The planner: a whole gait sampled and checked against every limit. Each limit refuses a gait
+// just beyond it and accepts one just inside; a refusal names the joint, time, value, limit and
+// a fix found by bisection, and the fix, applied, passes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+#include <regex>
+
+#include "snake3/gait/plan.hpp"
+
+namespace snake3::gait {
+namespace {
+
+using std::size_t;
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = 180 / kPi;
+constexpr double kRate = 100;
+
+RobotParams fum() {
+  return RobotParams::uniform_rods(9, 0.670 / 9, 1.4 / 9);
+}
+
+GaitParams fum_gait() {
+  GaitParams g;
+  g.alpha_rad = kPi / 6;
+  g.kn = 2;
+  g.profile = Profile::kContinuous;
+  g.duration_s = 12;
+  g.wave_speed_mps = 0.05;
+  g.ramp_s = 2;
+  return g;
+}
+
+double peak_of(const Plan& p, double JointPeak::*field) {
+  double m = 0;
+  for (const JointPeak& j : p.peaks()) m = std::max(m, j.*field);
+  return m;
+}
+
+TEST(Plan, AcceptsTheRobotsDefaultGaitAndReportsPeaks) {
+  const PlanResult r = plan(fum(), fum_gait(), ContactParams{}, Limits{}, kRate);
+  ASSERT_FALSE(r.violation.has_value()) << r.violation->describe();
+  const Plan& p = r.plan;
+  EXPECT_EQ(p.size(), 1201u);
+  EXPECT_EQ(p.joints(), 8);
+  EXPECT_DOUBLE_EQ(p.t(1200), 12.0);
+  ASSERT_EQ(p.peaks().size(), 8u);
+  const Limits lim;
+  for (int j = 0; j < 8; ++j) {
+    const JointPeak& pk = p.peaks()[static_cast<size_t>(j)];
+    double a = 0, w = 0, tq = 0;
+    for (size_t k = 0; k < p.size(); ++k) {
+      a = std::max(a, std::abs(p.phi(k, j)));
+      w = std::max(w, std::abs(p.dphi(k, j)));
+      tq = std::max(tq, std::abs(p.tau(k, j)));
+    }
+    EXPECT_DOUBLE_EQ(pk.angle_rad, a);
+    EXPECT_DOUBLE_EQ(pk.speed_radps, w);
+    EXPECT_DOUBLE_EQ(pk.torque_nm, tq);
+    EXPECT_NEAR(pk.angle_margin_rad, 62.5 / kDeg - a, 1e-12);
+    EXPECT_NEAR(pk.speed_margin_radps, 360 / kDeg - w, 1e-12);
+    EXPECT_NEAR(pk.torque_margin_nm, lim.max_torque_nm - tq, 1e-12);
+    EXPECT_GT(pk.torque_margin_nm, 0);
+  }
+  // Starts and ends straight on the ground; crawls head first (toward -x).
+  EXPECT_DOUBLE_EQ(p.phi(0, 3), 0.0);
+  EXPECT_NEAR(p.phi(1200, 3), 0.0, 1e-12);
+  EXPECT_LT(p.com_travel_x_m(), -0.02);
+  EXPECT_EQ(p.tip_count(), 0);
+}
+
+// The limit set just below the gait's peak refuses it; just above accepts it.
+struct Case {
+  Violation::Kind kind;
+  double JointPeak::*peak;
+  void (*set)(Limits&, double peak_si, double factor);
+};
+
+TEST(Plan, EachLimitRefusesJustBeyondAndAcceptsJustInside) {
+  const Plan base = plan(fum(), fum_gait(), ContactParams{}, Limits{}, kRate).plan;
+  const Case cases[] = {
+      {Violation::Kind::kJointRange, &JointPeak::angle_rad,
+       [](Limits& l, double v, double f) { l.joint_range_deg = 2 * v * kDeg * f; }},
+      {Violation::Kind::kJointSpeed, &JointPeak::speed_radps,
+       [](Limits& l, double v, double f) { l.max_joint_speed_dps = v * kDeg * f; }},
+      {Violation::Kind::kJointTorque, &JointPeak::torque_nm,
+       [](Limits& l, double v, double f) { l.max_torque_nm = v * f; }},
+      {Violation::Kind::kJointTorque, &JointPeak::torque_nm,
+       [](Limits& l, double v, double f) {
+         l.max_torque_nm = 2 * v;
+         l.torque_margin = 1 - f / 2;  // usable = 2 v (1 - margin) = v f
+       }},
+  };
+  for (const Case& c : cases) {
+    const double v = peak_of(base, c.peak);
+    Limits inside, beyond;
+    c.set(inside, v, 1.001);
+    c.set(beyond, v, 0.999);
+    const PlanResult ok = plan(fum(), fum_gait(), ContactParams{}, inside, kRate);
+    EXPECT_FALSE(ok.violation.has_value()) << ok.violation->describe();
+    const PlanResult no = plan(fum(), fum_gait(), ContactParams{}, beyond, kRate);
+    ASSERT_TRUE(no.violation.has_value());
+    EXPECT_EQ(no.violation->kind, c.kind) << no.violation->describe();
+    EXPECT_GE(no.violation->joint, 1);
+    EXPECT_LE(no.violation->joint, 8);
+    EXPECT_GT(no.violation->value, no.violation->limit);
+    EXPECT_NEAR(no.violation->value, v, 1e-12);  // the worst excess is at the peak
+  }
+}
+
+// The message of the issue: joint, value, time, limit, and the parameter that would fix it.
+TEST(Plan, TorqueRefusalMessageAndItsFixPasses) {
+  Limits l;
+  l.max_torque_nm = 0.9;
+  GaitParams g = fum_gait();
+  ContactParams c;
+  c.rule = SupportRule::kMinimumNorm;
+  const PlanResult r = plan(fum(), g, c, l, kRate);
+  ASSERT_TRUE(r.violation.has_value());
+  const Violation& v = *r.violation;
+  const std::string msg = v.describe();
+  EXPECT_TRUE(std::regex_search(
+      msg, std::regex(R"(^joint [1-8] needs [0-9]+\.[0-9]{2} N·m at t = [0-9]+\.[0-9]{2} s > )"
+                      R"(0\.90 N·m; )")))
+      << msg;
+  ASSERT_GT(v.fix_alpha_rad, 0) << msg;
+  EXPECT_LT(v.fix_alpha_rad, g.alpha_rad);
+  EXPECT_NE(msg.find("reduce gait.alpha below"), std::string::npos) << msg;
+  g.alpha_rad = v.fix_alpha_rad;
+  EXPECT_FALSE(first_violation(fum(), g, c, l, kRate).has_value());
+}
+
+TEST(Plan, SpeedRefusalSuggestsASlowerWaveThatPasses) {
+  Limits l;
+  GaitParams g = fum_gait();
+  g.wave_speed_mps = 0.3;  // about 4.2 rad/s = 240 deg/s at the joints
+  l.max_joint_speed_dps = 200;
+  l.max_torque_nm = 10;
+  const PlanResult r = plan(fum(), g, ContactParams{}, l, kRate);
+  ASSERT_TRUE(r.violation.has_value());
+  const Violation& v = *r.violation;
+  EXPECT_EQ(v.kind, Violation::Kind::kJointSpeed);
+  EXPECT_NE(v.describe().find("°/s"), std::string::npos);
+  EXPECT_EQ(v.fix_wave_key, "gait.wave_speed");
+  ASSERT_GT(v.fix_wave, 0);
+  EXPECT_LT(v.fix_wave, 0.3);
+  EXPECT_NE(v.describe().find("gait.wave_speed below"), std::string::npos) << v.describe();
+  // Joint speed scales with the wave speed: 0.3 * 200 / peak.
+  g.wave_speed_mps = v.fix_wave;
+  EXPECT_FALSE(first_violation(fum(), g, ContactParams{}, l, kRate).has_value());
+  g.wave_speed_mps = v.fix_wave * 1.01;
+  EXPECT_TRUE(first_violation(fum(), g, ContactParams{}, l, kRate).has_value());
+}
+
+TEST(Plan, RangeRefusalFixIsAlphaOnly) {
+  Limits l;
+  l.joint_range_deg = 60;  // +-30 deg; the gait bends 38.6 deg
+  l.max_torque_nm = 10;
+  const PlanResult r = plan(fum(), fum_gait(), ContactParams{}, l, kRate);
+  ASSERT_TRUE(r.violation.has_value());
+  EXPECT_EQ(r.violation->kind, Violation::Kind::kJointRange);
+  EXPECT_EQ(r.violation->fix_wave, 0);
+  // phi_max = 2 alpha sin(K_n pi / n) A: the largest alpha is 30 deg / (2 sin(2 pi / 9)).
+  const double exact = (30 / kDeg) / (2 * std::sin(2 * kPi / 9));
+  EXPECT_NEAR(r.violation->fix_alpha_rad, exact, 2e-3);
+  EXPECT_LE(r.violation->fix_alpha_rad, exact);
+}
+
+// Static stability (section 6.2): one wave on the 16-link body tips; the checker refuses it and
+// points at K_n; with the check off the same gait is accepted.
+TEST(Plan, StabilityRefusedForOneWave) {
+  GaitParams g;
+  g.alpha_rad = kPi / 6;
+  g.kn = 1;
+  g.profile = Profile::kPaper;
+  g.duration_s = 20;
+  g.accel_mps2 = 0.0625;
+  Limits l;
+  l.max_torque_nm = 100;
+  const RobotParams r16 = RobotParams::uniform_rods(16, 0.1, 0.1);
+  const PlanResult r = plan(r16, g, ContactParams{}, l, kRate);
+  ASSERT_TRUE(r.violation.has_value());
+  EXPECT_EQ(r.violation->kind, Violation::Kind::kStability);
+  EXPECT_NE(r.violation->describe().find("raise gait.kn to 2"), std::string::npos);
+  EXPECT_GT(r.plan.tip_count(), 0);
+  l.check_stability = false;
+  EXPECT_FALSE(plan(r16, g, ContactParams{}, l, kRate).violation.has_value());
+  g.kn = 2;
+  l.check_stability = true;
+  EXPECT_FALSE(plan(r16, g, ContactParams{}, l, kRate).violation.has_value());
+}
+
+// A continuous gait that runs forever is planned over start ramp, two periods, stop ramp.
+TEST(Plan, ForeverGaitHorizon) {
+  GaitParams g = fum_gait();
+  g.duration_s = 0;
+  const double period = (0.670 / 2) / 0.05;
+  EXPECT_NEAR(plan_horizon_s(fum(), g), 4 + 2 * period, 1e-12);
+  const PlanResult r = plan(fum(), g, ContactParams{}, Limits{}, kRate);
+  ASSERT_FALSE(r.violation.has_value());
+  const size_t last = r.plan.size() - 1;
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_NEAR(r.plan.phi(last, j), 0, 1e-9);
+    EXPECT_NEAR(r.plan.dphi(last, j), 0, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace snake3::gait
