@@ -17,13 +17,23 @@ if(SNAKE3_CONFIG_SOURCES)
   snake3_target_defaults(snake3_config)
 endif()
 
+# snake3_plot - PNG charts drawn with cairo (`snake3 plan --plot`), firmware/plot/.
+file(GLOB SNAKE3_PLOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cpp)
+if(SNAKE3_PLOT_SOURCES)
+  pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo)
+  add_library(snake3_plot STATIC ${SNAKE3_PLOT_SOURCES})
+  target_include_directories(snake3_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(snake3_plot PUBLIC snake3_hal PRIVATE PkgConfig::cairo)
+  snake3_target_defaults(snake3_plot)
+endif()
+
 # Command sources are compiled straight into the executable (an OBJECT library) so that the
 # self-registering commands are never dropped by the linker.
 file(GLOB SNAKE3_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(snake3_app OBJECT ${SNAKE3_APP_SOURCES})
 target_include_directories(snake3_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(snake3_app PUBLIC spdlog::spdlog fmt::fmt Threads::Threads)
-foreach(dep snake3_config snake3_dynamixel snake3_hal_linux snake3_gait snake3_sim_bus)
+foreach(dep snake3_config snake3_plot snake3_dynamixel snake3_hal_linux snake3_gait snake3_sim_bus)
   if(TARGET ${dep})
     target_link_libraries(snake3_app PUBLIC ${dep})
   endif()

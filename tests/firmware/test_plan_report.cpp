@@ -1,0 +1,140 @@
+// What `snake3 plan` writes: the CSV has exactly the issue's columns, one row per sample and
+// values precise enough to check derivatives by differences; peaks take |value| and remember
+// when; the summary names every joint in both numberings and the CoM travel.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "src/plan_report.hpp"
+
+namespace {
+
+using snake3::app::PlanTable;
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  return out;
+}
+
+// Two joints, five samples of awkward values (not representable in few digits).
+PlanTable small_table() {
+  PlanTable t;
+  t.resize(2, 5);
+  for (std::size_t k = 0; k < 5; ++k) {
+    const double x = static_cast<double>(k);
+    t.t_s[k] = 0.01 * x;
+    t.s_m[k] = std::sqrt(2.0) * 1e-3 * x;
+    t.theta1_rad[k] = std::numbers::pi / 6.0 - 1e-7 * x;
+    t.xb_m[k] = -0.0123456789012345 * x;
+    t.zb_m[k] = 1e-9 / 3.0;
+    t.com_x_m[k] = 0.8 - 0.001 * x;
+    t.com_z_m[k] = 0.01 + 0.001 * std::sin(x);
+    for (std::size_t j = 0; j < 2; ++j) {
+      t.phi_rad[j][k] = 0.5 * std::sin(x + static_cast<double>(j));
+      t.dphi_radps[j][k] = 2.0 * std::cos(x) / 3.0;
+      t.ddphi_radps2[j][k] = -1.0 / 7.0 * x;
+      t.tau_nm[j][k] = (j == 0 ? -1.0 : 0.5) * std::exp(-x) / 9.0;
+    }
+  }
+  return t;
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          (name + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed())))
+      .string();
+}
+
+TEST(PlanCsv, TheHeaderHasTheIssuesColumns) {
+  EXPECT_EQ(snake3::app::csv_header(2),
+            "t,s,theta1,x_b,z_b,phi1,phi2,dphi1,dphi2,ddphi1,ddphi2,tau1,tau2,com_x,com_z");
+  EXPECT_EQ(split(snake3::app::csv_header(8)).size(), 5U + 4U * 8U + 2U);
+}
+
+TEST(PlanCsv, OneRowPerSampleWithAtLeastNineSignificantDigits) {
+  const PlanTable t = small_table();
+  const std::string path = temp_path("plan.csv");
+  ASSERT_TRUE(snake3::app::write_csv(t, path).has_value());
+  std::ifstream in(path);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const auto header = split(line);
+  EXPECT_EQ(line, snake3::app::csv_header(2));
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    const std::size_t k = rows;
+    const std::vector<double> expect{t.t_s[k],
+                                     t.s_m[k],
+                                     t.theta1_rad[k],
+                                     t.xb_m[k],
+                                     t.zb_m[k],
+                                     t.phi_rad[0][k],
+                                     t.phi_rad[1][k],
+                                     t.dphi_radps[0][k],
+                                     t.dphi_radps[1][k],
+                                     t.ddphi_radps2[0][k],
+                                     t.ddphi_radps2[1][k],
+                                     t.tau_nm[0][k],
+                                     t.tau_nm[1][k],
+                                     t.com_x_m[k],
+                                     t.com_z_m[k]};
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const double v = std::stod(cells[c]);
+      // 9 significant digits means a relative error below 5e-9.
+      EXPECT_LE(std::abs(v - expect[c]), 5e-10 * std::abs(expect[c]))
+          << header[c] << " row " << k << ": " << cells[c];
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, t.samples());
+  std::filesystem::remove(path);
+}
+
+TEST(PlanCsv, AnUnwritablePathIsAnError) {
+  const auto r = snake3::app::write_csv(small_table(), "/nonexistent-dir/plan.csv");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().find("/nonexistent-dir/plan.csv"), std::string::npos);
+}
+
+TEST(PlanPeaks, PeaksAreOfTheMagnitudeAndRememberTheTime) {
+  const PlanTable t = small_table();
+  const auto peaks = snake3::app::joint_peaks(t);
+  ASSERT_EQ(peaks.size(), 2U);
+  EXPECT_DOUBLE_EQ(peaks[0].torque_nm, 1.0 / 9.0);  // from -1/9 at t = 0
+  EXPECT_DOUBLE_EQ(peaks[0].torque_t_s, 0.0);
+  EXPECT_DOUBLE_EQ(peaks[0].angle_rad, 0.5 * std::abs(std::sin(2.0)));
+  EXPECT_DOUBLE_EQ(peaks[0].angle_t_s, 0.02);
+  EXPECT_DOUBLE_EQ(peaks[1].angle_rad, 0.5 * std::abs(std::sin(5.0)));  // sin(4 + 1)
+  EXPECT_DOUBLE_EQ(peaks[1].angle_t_s, 0.04);
+  EXPECT_DOUBLE_EQ(peaks[0].speed_radps, 2.0 / 3.0);
+  EXPECT_EQ(snake3::app::joint_with_largest_torque(peaks), 0);
+}
+
+TEST(PlanSummary, NamesEveryJointInBothNumberingsAndTheCoMTravel) {
+  snake3::config::Config cfg;
+  cfg.robot.name = "test robot";
+  cfg.robot.links = 3;
+  const std::string s = snake3::app::format_summary(small_table(), cfg, 100.0, "limits: ok");
+  EXPECT_NE(s.find("test robot"), std::string::npos);
+  EXPECT_NE(s.find("our numbering"), std::string::npos);
+  // joint 1 = paper 2; peak |phi| of joint 1 = 0.5 |sin 2| rad = 26.05 deg, margin 62.5 - that.
+  EXPECT_NE(s.find("    1     2 |     26.05     36.45 |"), std::string::npos) << s;
+  EXPECT_NE(s.find("    2     3 |"), std::string::npos) << s;
+  EXPECT_NE(s.find("CoM travel: dx = -0.0040 m"), std::string::npos) << s;
+  EXPECT_NE(s.find("largest torque: joint 1 (paper 2)"), std::string::npos) << s;
+  EXPECT_EQ(s.substr(s.size() - 11), "limits: ok\n");
+}
+
+}  // namespace
