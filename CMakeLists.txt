@@ -28,7 +28,19 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(libserial REQUIRED IMPORTED_TARGET libserial)
+# The TTY backend behind hal::LinuxSerialPort: libserial (Debian's package) or posix (termios
+# alone, hal/src/posix: for toolchains without libserial, such as the static ARMv4T build of
+# toolchain/armv4t/). With posix, hal/src/posix/shim goes first on every include path and maps
+# LinuxSerialPort to PosixSerialPort, so the firmware and its tests build unchanged.
+set(SNAKE3_SERIAL_BACKEND "libserial" CACHE STRING "serial port backend: libserial or posix")
+set_property(CACHE SNAKE3_SERIAL_BACKEND PROPERTY STRINGS libserial posix)
+if(SNAKE3_SERIAL_BACKEND STREQUAL "libserial")
+  pkg_check_modules(libserial REQUIRED IMPORTED_TARGET libserial)
+elseif(SNAKE3_SERIAL_BACKEND STREQUAL "posix")
+  include_directories(BEFORE ${CMAKE_CURRENT_SOURCE_DIR}/hal/src/posix/shim)
+else()
+  message(FATAL_ERROR "SNAKE3_SERIAL_BACKEND must be libserial or posix, not '${SNAKE3_SERIAL_BACKEND}'")
+endif()
 
 if(SNAKE3_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,236 @@
+#include "snake3/hal/posix_serial_port.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <ctime>
+#include <string>
+
+namespace snake3::hal {
+
+namespace {
+
+struct BaudEntry {
+  std::uint32_t bps;
+  speed_t speed;
+};
+
+// The termios rates of LinuxSerialPort's table (libserial knows exactly these).
+constexpr std::array<BaudEntry, 29> kBauds{{
+    {50, B50},           {75, B75},           {110, B110},         {134, B134},
+    {150, B150},         {200, B200},         {300, B300},         {600, B600},
+    {1200, B1200},       {1800, B1800},       {2400, B2400},       {4800, B4800},
+    {9600, B9600},       {19200, B19200},     {38400, B38400},     {57600, B57600},
+    {115200, B115200},   {230400, B230400},   {460800, B460800},   {500000, B500000},
+    {576000, B576000},   {921600, B921600},   {1000000, B1000000}, {1152000, B1152000},
+    {1500000, B1500000}, {2000000, B2000000}, {2500000, B2500000}, {3000000, B3000000},
+    {3500000, B3500000},
+}};
+
+const BaudEntry* find_baud(std::uint32_t bps) {
+  for (const auto& b : kBauds) {
+    if (b.bps == bps) return &b;
+  }
+  return nullptr;
+}
+
+timespec to_timespec(Nanos d) {
+  if (d.count() < 0) d = Nanos{0};
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(d.count() / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(d.count() % 1'000'000'000);
+  return ts;
+}
+
+// CLOCK_MONOTONIC, the time line of LinuxClock and of every deadline given to read(); read
+// here so that this backend needs nothing but libc.
+Nanos monotonic_now() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return std::chrono::seconds{ts.tv_sec} + Nanos{ts.tv_nsec};
+}
+
+bool is_disconnect_errno(int e) {
+  return e == EIO || e == ENXIO || e == ENODEV || e == EPIPE;
+}
+
+// Raw 8N1, no flow control, no echo, no signals, reads return what is there (VMIN = VTIME = 0).
+void make_raw(termios& t, speed_t speed) {
+  ::cfmakeraw(&t);
+  t.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | CSTOPB | CRTSCTS);
+  t.c_cflag |= CS8 | CREAD | CLOCAL;
+  t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
+  t.c_cc[VMIN] = 0;
+  t.c_cc[VTIME] = 0;
+  ::cfsetispeed(&t, speed);
+  ::cfsetospeed(&t, speed);
+}
+
+int close_retry(int fd) {
+  int r = 0;
+  do {
+    r = ::close(fd);
+  } while (r < 0 && errno == EINTR);
+  return r;
+}
+
+}  // namespace
+
+PosixSerialPort::~PosixSerialPort() {
+  close();
+}
+
+bool PosixSerialPort::supported_baud(std::uint32_t baud) {
+  return find_baud(baud) != nullptr;
+}
+
+SerialStatus PosixSerialPort::open(std::string_view path, std::uint32_t baud) {
+  close();
+  const BaudEntry* b = find_baud(baud);
+  if (b == nullptr) return fail(SerialError::kBadBaud);
+  const std::string p(path);
+  int fd = -1;
+  do {
+    fd = ::open(p.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  } while (fd < 0 && errno == EINTR);
+  if (fd < 0) return fail(SerialError::kOpenFailed);
+  // Exclusive use, as libserial takes it; then the settings to restore on close().
+  if (::ioctl(fd, TIOCEXCL) != 0 || ::tcgetattr(fd, &saved_) != 0) {
+    close_retry(fd);
+    return fail(SerialError::kOpenFailed);
+  }
+  termios t = saved_;
+  make_raw(t, b->speed);
+  if (::tcsetattr(fd, TCSANOW, &t) != 0) {
+    close_retry(fd);
+    return fail(SerialError::kBadBaud);
+  }
+  fd_ = fd;
+  baud_ = baud;
+  disconnected_ = false;
+  return {};
+}
+
+void PosixSerialPort::close() {
+  if (fd_ >= 0) {
+    // Fails with EIO on a hung-up device; the descriptor is released regardless.
+    (void)::tcsetattr(fd_, TCSANOW, &saved_);
+    (void)::ioctl(fd_, TIOCNXCL);
+    close_retry(fd_);
+  }
+  fd_ = -1;
+  disconnected_ = false;
+}
+
+bool PosixSerialPort::is_open() const {
+  return fd_ >= 0;
+}
+
+SerialStatus PosixSerialPort::set_baud(std::uint32_t baud) {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  const BaudEntry* b = find_baud(baud);
+  if (b == nullptr) return fail(SerialError::kBadBaud);
+  termios t{};
+  if (::tcgetattr(fd_, &t) != 0) return fail(SerialError::kBadBaud);
+  ::cfsetispeed(&t, b->speed);
+  ::cfsetospeed(&t, b->speed);
+  if (::tcsetattr(fd_, TCSANOW, &t) != 0) return fail(SerialError::kBadBaud);
+  baud_ = baud;
+  return {};
+}
+
+SerialCount PosixSerialPort::write(std::span<const std::uint8_t> bytes) {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      // The output queue is full: wait for room, bounded (no flow control, so the queue
+      // always drains at the baud; a second without progress is a dead port).
+      pollfd pfd{fd_, POLLOUT, 0};
+      const timespec ts{1, 0};
+      const int r = ::ppoll(&pfd, 1, &ts, nullptr);
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) return fail(SerialError::kIo);
+      if ((pfd.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) {
+        disconnected_ = true;
+        return fail(SerialError::kDisconnected);
+      }
+      continue;
+    }
+    if (n < 0 && is_disconnect_errno(errno)) {
+      disconnected_ = true;
+      return fail(SerialError::kDisconnected);
+    }
+    return fail(SerialError::kIo);
+  }
+  return done;
+}
+
+SerialCount PosixSerialPort::read(std::span<std::uint8_t> buf, Nanos deadline) {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  if (buf.empty()) return std::size_t{0};
+  for (;;) {
+    // One look even when the deadline has passed: bytes that already arrived are returned.
+    const timespec ts = to_timespec(deadline - monotonic_now());
+    pollfd pfd{fd_, POLLIN, 0};
+    const int r = ::ppoll(&pfd, 1, &ts, nullptr);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      return fail(SerialError::kIo);
+    }
+    if (r == 0) return std::size_t{0};  // deadline
+    if ((pfd.revents & POLLNVAL) != 0) {
+      disconnected_ = true;
+      return fail(SerialError::kDisconnected);
+    }
+    // POLLIN first: data that arrived before a hang-up is still delivered.
+    if ((pfd.revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
+      const ssize_t n = ::read(fd_, buf.data(), buf.size());
+      if (n > 0) return static_cast<std::size_t>(n);
+      if (n == 0 || (n < 0 && is_disconnect_errno(errno)) ||
+          (pfd.revents & (POLLHUP | POLLERR)) != 0) {
+        disconnected_ = true;
+        return fail(SerialError::kDisconnected);
+      }
+      if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) {
+        if (monotonic_now() >= deadline) return std::size_t{0};
+        continue;
+      }
+      return fail(SerialError::kIo);
+    }
+  }
+}
+
+SerialStatus PosixSerialPort::flush_input() {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  if (::tcflush(fd_, TCIFLUSH) != 0) return fail(SerialError::kIo);
+  return {};
+}
+
+SerialStatus PosixSerialPort::drain_output() {
+  if (!is_open()) return fail(SerialError::kNotOpen);
+  if (disconnected_) return fail(SerialError::kDisconnected);
+  int r = 0;
+  do {
+    r = ::tcdrain(fd_);
+  } while (r != 0 && errno == EINTR);
+  if (r != 0) return fail(SerialError::kIo);
+  return {};
+}
+
+}  // namespace snake3::hal

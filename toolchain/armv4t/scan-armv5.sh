@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Fails when a linked ARM ELF (the static snake3, a test binary) holds any instruction the
+# ARM920T cannot run, with the mnemonic list of toolchain/check-armv4t.sh (its --report mode,
+# which scans whole linked files: libc, libgcc and libstdc++ code included), or is not tagged
+# Tag_CPU_arch v4T. Uses the ARMv4T toolchain's objdump/readelf.
+#   toolchain/armv4t/scan-armv5.sh ELF...
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+# shellcheck source=toolchain/armv4t/env.sh
+source "${here}/env.sh"
+export SNAKE3_CROSS_PREFIX="${SNAKE3_CROSS_PREFIX:-${SNAKE3_ARMV4T_PREFIX}/bin/${SNAKE3_ARMV4T_TARGET}-}"
+(($#)) || { echo "usage: $0 ELF..." >&2; exit 2; }
+failed=0
+for f in "$@"; do
+  out="$("${here}/../check-armv4t.sh" --report "$f")"
+  tag="$(sed -n '1s/.*(Tag_CPU_arch \(.*\))$/\1/p' <<<"$out")"
+  hits="$(grep -c '^  ' <<<"$out" || true)"
+  insns="$("${SNAKE3_CROSS_PREFIX}objdump" -d --no-show-raw-insn "$f" | grep -c $'^ *[0-9a-f]\+:\t' || true)"
+  if [[ "$hits" != 0 || "$tag" != v4T ]]; then
+    echo "scan-armv5: FAIL $f: Tag_CPU_arch ${tag:-none}, ARMv5+/VFP code in ${hits} functions:"
+    sed -n '2,$p' <<<"$out"
+    failed=1
+  else
+    echo "scan-armv5: $f: ${insns} instructions, none ARMv5+/VFP, Tag_CPU_arch v4T"
+  fi
+done
+exit "$failed"
