@@ -30,6 +30,22 @@ void Ax12Servo::factory_reset() {
   power_on_ram();
 }
 
+void Ax12Servo::power_cycle() {
+  for (const auto& r : kTable) {
+    if (r.area != RegArea::kRam) continue;
+    mem_[r.address] = static_cast<std::uint8_t>(r.factory & 0xFFU);
+    if (r.size == 2) mem_[r.address + 1U] = static_cast<std::uint8_t>(r.factory >> 8U);
+  }
+  pending_size_ = 0;
+  last_transient_ = 0;
+  overload_cause_ = false;
+  load_nm_ = 0.0;
+  // Present voltage / temperature keep what a forced alarm holds.
+  force_alarm(AlarmKind::kVoltage, forced_[2]);
+  force_alarm(AlarmKind::kOverheat, forced_[1]);
+  power_on_ram();
+}
+
 void Ax12Servo::power_on_ram() {
   // At power-on the servo holds where it is: goal = present position, torque off,
   // Torque Limit = Max Torque.

@@ -11,21 +11,34 @@ Chain::Chain(const ChainConfig& cfg)
       faults_(cfg.faults),
       vanish_at_(cfg.faults.vanish_at),
       rng_(cfg.seed) {
-  servos_.reserve(cfg.servos.size());
-  for (const auto& sc : cfg.servos) {
-    Ax12Servo s(sc.id, cfg.servo_options);
-    auto regs = sc.registers;
-    std::stable_sort(regs.begin(), regs.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (const auto& [addr, value] : regs) (void)s.poke(addr, value);
-    servos_.push_back(s);
-  }
+  servo_configs_ = cfg.servos;
+  servo_options_ = cfg.servo_options;
+  refit_servos();
   joints_.resize(servos_.size());
   loads_.resize(servos_.size());
   imposed_.resize(servos_.size());
   for (const auto& f : cfg.faults.silent) silence_at(f.id, f.at);
   for (const auto& f : cfg.faults.stuck) stick_at(f.id, f.at);
   for (const auto& f : cfg.faults.alarms) alarm_at(f.id, f.kind, f.at);
+}
+
+void Chain::refit_servos() {
+  servos_.clear();
+  servos_.reserve(servo_configs_.size());
+  for (const auto& sc : servo_configs_) {
+    Ax12Servo s(sc.id, servo_options_);
+    auto regs = sc.registers;
+    std::stable_sort(regs.begin(), regs.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [addr, value] : regs) (void)s.poke(addr, value);
+    servos_.push_back(s);
+  }
+  decoder_.reset();
+}
+
+void Chain::power_cycle() {
+  for (auto& s : servos_) s.power_cycle();
+  decoder_.reset();
 }
 
 Ax12Servo* Chain::find(std::uint8_t id) {

@@ -9,3 +9,14 @@ if(TARGET dxl-sim)
 endif()
 snake3_add_gtest(test_virtual_bus SOURCES test_virtual_bus.cpp LIBS snake3_sim_bus LABELS unit)
 snake3_add_gtest(test_chain_config SOURCES test_chain_config.cpp LIBS snake3_sim_bus LABELS unit)
+# Against the driver (tests/dynamixel is added before this folder).
+if(TARGET snake3_conformance_suite AND TARGET dxl-sim)
+  snake3_add_gtest(test_conformance_sim SOURCES test_conformance_sim.cpp
+                   LIBS snake3_sim_bus snake3_conformance_suite LABELS conformance)
+  target_compile_definitions(test_conformance_sim PRIVATE DXL_SIM_PATH="$<TARGET_FILE:dxl-sim>")
+  add_dependencies(test_conformance_sim dxl-sim)
+endif()
+if(TARGET snake3_dynamixel)
+  snake3_add_gtest(test_bus_on_chain SOURCES test_bus_on_chain.cpp
+                   LIBS snake3_sim_bus snake3_dynamixel LABELS integration)
+endif()

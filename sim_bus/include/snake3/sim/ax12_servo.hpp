@@ -87,6 +87,10 @@ class Ax12Servo {
   // Times Alarm Shutdown has cut the torque.
   [[nodiscard]] unsigned shutdowns() const { return shutdowns_; }
 
+  // Power off and on: EEPROM kept, RAM back to its power-on values (torque off, lock cleared,
+  // nothing registered, goal = present position). Faults (stuck, silent, forced alarms) stay.
+  void power_cycle();
+
   // Faults. A forced alarm holds its cause (voltage reads 4.5 V below Lowest Limit Voltage,
   // temperature reads above Highest Limit Temperature, or the load is taken as above the torque
   // limit) until cleared. A stuck servo stops moving (its reference runs on, so the load model

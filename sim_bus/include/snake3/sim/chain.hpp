@@ -71,6 +71,13 @@ class Chain {
   [[nodiscard]] std::span<Ax12Servo> servos() { return servos_; }
   [[nodiscard]] std::span<const Ax12Servo> servos() const { return servos_; }
 
+  // Every servo powered off and on (EEPROM kept, RAM to power-on values).
+  void power_cycle();
+  // Every servo replaced by a new one as the chain's config describes it (a test's fresh
+  // start). Time, timed faults still to come and the fault draws carry on; faults already
+  // applied to the old servos go with them.
+  void refit_servos();
+
   // The load model (not owned; nullptr restores the built-in SimpleLoadModel).
   void set_load_model(LoadModel* m) { load_model_ = m != nullptr ? m : &simple_; }
 
@@ -131,6 +138,8 @@ class Chain {
   void apply_event(const TimedEvent& e);
   void add_event(TimedEvent e);
 
+  std::vector<ServoConfig> servo_configs_;
+  ServoOptions servo_options_;
   std::vector<Ax12Servo> servos_;
   SimpleLoadModel simple_;
   LoadModel* load_model_ = &simple_;

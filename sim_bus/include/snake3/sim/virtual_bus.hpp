@@ -56,6 +56,8 @@ class VirtualBus {
   // Not owned; nullptr restores the simple model.
   void set_load_model(LoadModel* m) { chain_.set_load_model(m); }
 
+  void power_cycle() { chain_.power_cycle(); }
+
   // Fault calls (the in-process twins of dxl-sim's flags). Times are simulated.
   void drop_replies(double p) { chain_.set_drop_probability(p); }
   void corrupt_replies(double p) { chain_.set_corrupt_probability(p); }
