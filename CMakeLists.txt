@@ -62,5 +62,7 @@ if(SNAKE3_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Install rules and the CPack archive (for the board: with its shared libraries and loader).
+# Install rules and the CPack archive (for the board: with its shared libraries and loader);
+# in a cross build, the soft-float cost probe of the per-tick path (docs/soft-float.md).
 include(Snake3Package)
+include(Snake3SoftFloat)

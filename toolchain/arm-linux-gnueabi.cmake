@@ -102,6 +102,13 @@ set(ENV{PKG_CONFIG_LIBDIR} "${_snake3_pc}")
 set(ENV{PKG_CONFIG_SYSROOT_DIR} "${SNAKE3_SYSROOT}")
 set(ENV{PKG_CONFIG_PATH} "")
 
+# ccache when present (toolchain/install-cross-deps.sh installs it): the cross build is CI's
+# slowest compile, and its cache in ~/.cache/ccache outlives the work tree.
+find_program(SNAKE3_CCACHE ccache)
+if(SNAKE3_CCACHE AND NOT DEFINED CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${SNAKE3_CCACHE}")
+endif()
+
 # ctest runs the cross-built tests (and gtest_discover_tests lists them) through qemu-arm.
 # -cpu is always given: qemu's default model accepts every instruction.
 find_program(SNAKE3_QEMU_ARM qemu-arm)

@@ -13,6 +13,8 @@ packages=(
   mmdebstrap                   # builds the armel sysroot from Debian's archive
   socat                        # pty pairs
   file                         # the bundle check reads ELF headers
+  time                         # /usr/bin/time: peak resident memory of the emulated run
+  ccache                       # the cross build is the slowest job: CI reuses its objects
 )
 
 missing=()
