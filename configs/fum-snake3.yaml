@@ -11,9 +11,17 @@ robot:
   height: 0.060               # m
   joint_axis_height: 0.030    # m above the link's bottom
   link_end: rounded           # the curvilinear Plexiglas sidewalls (section 6.1)
+# The gait, chosen with the planner (`snake3 plan --config configs/fum-snake3.yaml`, scanning
+# --set gait.alpha=0.3..0.7 and gait.wave_speed=0.03..0.1). The binding limit is the torque and
+# it is mostly gravity: the middle joints (4, 5) carry half the body while it is lifted, about
+# 1.03-1.12 N·m for every alpha in 0.3..0.6 rad, a little less for a more arched body and a
+# little more for a faster wave. alpha = 0.6 rad travels 2.6x further a wave than 0.3 rad and
+# keeps 18 deg of joint travel in reserve (peak |phi| 44 of 62.5 deg); 0.05 m/s keeps joint
+# speeds near 40 deg/s (of 360) and the peak torque at 1.03 N·m, a 31 % margin to the AX-12's
+# 1.5 N·m stall torque (which it cannot hold for long anyway).
 gait:
   kn: 2.0                     # two waves: at least two supports at every instant (section 6.2)
-  alpha: 0.5236               # rad, see the note on the gait below
+  alpha: 0.6                  # rad (see above)
   body_length: null           # m; null = 9 x link_length = 0.67 m
   profile: continuous
   duration: 0.0               # s; 0 = run until stopped (SIGINT ramps the amplitude down)
@@ -23,6 +31,12 @@ gait:
 contact:
   mu: 0.3
   gravity: 9.81
+  # The load split when three or more points touch (statically indeterminate). The paper's rule
+  # (outermost: only the two end supports carry it) makes a robot lying straight on the floor
+  # bridge its whole length between its two tips: 1.14 N·m at the middle joints at t = 0, a load
+  # the real robot never feels. minimum-norm spreads the load over every touching point.
+  support_rule: minimum-norm
+  touch_tolerance: 0.001      # m
 limits:
   joint_range_deg: 125        # 125 deg between adjacent links = +-62.5 deg about straight
   max_joint_speed_dps: 360    # AX-12 at no load

@@ -15,7 +15,12 @@ gait:
 contact:
   mu: 0.3                     # coefficient of dynamic friction
   gravity: 9.81
+  support_rule: outermost     # the paper's model: the two outermost supports carry the body
 limits:
   joint_range_deg: 125
   max_joint_speed_dps: 360
-  max_torque_nm: 1.5
+  # The paper's study has no servo behind it. Its gait needs about 2.96 N·m (our joint 7, near
+  # the CoM, at t = 18.8 s in the braking phase of eq. 49; 2.25 N·m with
+  # contact.support_rule=minimum-norm), twice the AX-12's 1.5 N·m: with 1.5 the planner refuses it
+  # (try --set limits.max_torque_nm=1.5). 3.5 N·m lets the study be planned and plotted.
+  max_torque_nm: 3.5
