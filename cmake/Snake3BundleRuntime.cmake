@@ -50,7 +50,17 @@ endif()
 file(MAKE_DIRECTORY "${SNAKE3_BUNDLE_ROOT}/lib")
 _snake3_elf_needed("${SNAKE3_BUNDLE_EXE}" queue interp)
 if(NOT interp)
-  message(FATAL_ERROR "bundle: ${SNAKE3_BUNDLE_EXE} has no program interpreter (static?)")
+  # A static executable (the ARMv4T toolchain's, toolchain/armv4t/): nothing to bundle, and the
+  # launcher starts it directly.
+  if(queue)
+    message(FATAL_ERROR "bundle: ${SNAKE3_BUNDLE_EXE} needs ${queue} but names no loader")
+  endif()
+  message(STATUS "bundle: ${SNAKE3_BUNDLE_EXE} is static: no libraries to bundle")
+  set(SNAKE3_LOADER "")
+  configure_file("${SNAKE3_LAUNCHER_IN}" "${SNAKE3_BUNDLE_ROOT}/snake3" @ONLY
+                 FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                 WORLD_READ WORLD_EXECUTE)
+  return()
 endif()
 set(done)
 while(queue)
