@@ -28,3 +28,11 @@ bool register_command(const Command& c);
   [[maybe_unused]] const bool snake3_command_registered_##ident =                   \
       ::snake3::app::register_command(::snake3::app::Command{#ident, summary, fn}); \
   }
+
+// For a command whose name is not an identifier:
+// SNAKE3_COMMAND_NAMED(set_id, "set-id", "give one servo a new ID", run_set_id);
+#define SNAKE3_COMMAND_NAMED(ident, name, summary, fn)                            \
+  namespace {                                                                     \
+  [[maybe_unused]] const bool snake3_command_registered_##ident =                 \
+      ::snake3::app::register_command(::snake3::app::Command{name, summary, fn}); \
+  }

@@ -1,0 +1,76 @@
+// snake3 relax: torque off everywhere (a broadcast WRITE of Torque Enable = 0, which every servo
+// executes whatever its ID and none answers), then, with a configuration, each servo read back.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+
+#include "cli.hpp"
+#include "command.hpp"
+#include "connection.hpp"
+#include "exit_codes.hpp"
+#include "snake3/dxl/control_table.hpp"
+
+namespace snake3::app {
+namespace {
+
+int run_relax(Args args) {
+  const auto specs = connection_flags();
+  auto parsed = parse_flags(args, specs);
+  if (parsed.help) {
+    std::printf(
+        "%s",
+        usage_text("relax", "(--sim | --port PATH [--baud BPS]) [--config FILE]", specs).c_str());
+    std::printf(
+        "\nTorque off on every servo on the bus (broadcast). With --config, each "
+        "configured servo is\nread back and listed.\n");
+    return kExitOk;
+  }
+  if (!parsed.error.empty()) {
+    std::fprintf(stderr, "snake3 relax: %s\n", parsed.error.c_str());
+    return kExitUsage;
+  }
+  auto cfg = load_config_from_flags(parsed.flags, /*config_optional=*/true);
+  if (!cfg) return kExitUsage;
+  std::string error;
+  int code = kExitUsage;
+  auto conn = Connection::from_flags(parsed.flags, *cfg, error, code);
+  if (!conn) {
+    std::fprintf(stderr, "snake3 relax: %s\n", error.c_str());
+    return code;
+  }
+  if (auto st = conn->open(); !st) {
+    spdlog::error("cannot open {}: {}", conn->path(), hal::to_string(st.error()));
+    return kExitStartup;
+  }
+  auto bus = conn->make_bus(*cfg);
+  const std::array<std::uint8_t, 1> zero{0};
+  // Twice: a broadcast is never confirmed, and a byte lost to noise would leave one servo on.
+  for (int i = 0; i < 2; ++i) {
+    if (auto w = bus->write(dxl::kBroadcastId, dxl::kTorqueEnable.address, zero); !w) {
+      spdlog::error("torque off (broadcast): {}", dxl::to_string(w.error()));
+      return kExitFault;
+    }
+  }
+  spdlog::info("torque off (broadcast) on {}", conn->path());
+  int rc = kExitOk;
+  for (const auto& s : cfg->servos) {
+    std::array<std::uint8_t, 1> te{};
+    auto r = bus->read(static_cast<std::uint8_t>(s.id), dxl::kTorqueEnable.address, te);
+    if (!r) {
+      std::printf("servo %3d  no reply (%.*s)\n", s.id,
+                  static_cast<int>(dxl::to_string(r.error()).size()),
+                  dxl::to_string(r.error()).data());
+      rc = kExitStartup;
+    } else {
+      std::printf("servo %3d  torque %s\n", s.id, te[0] == 0 ? "off" : "ON");
+      if (te[0] != 0) rc = kExitFault;
+    }
+  }
+  return rc;
+}
+
+}  // namespace
+}  // namespace snake3::app
+
+SNAKE3_COMMAND(relax, "torque off on every servo", snake3::app::run_relax)

@@ -1,0 +1,64 @@
+#pragma once
+// What a subcommand talks to: `--sim` (the in-process virtual bus on simulated time, optionally
+// paced to the wall clock with --realtime, faults from --sim-chain FILE) or `--port PATH`
+// (a TTY or dxl-sim's pty: LinuxSerialPort + LinuxClock, and the configured direction pin).
+// The only place that chooses a backend (STYLE.md).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "config/config.hpp"
+#include "snake3/dxl/bus.hpp"
+#include "snake3/hal/clock.hpp"
+#include "snake3/hal/direction_pin.hpp"
+#include "snake3/hal/serial_port.hpp"
+
+namespace snake3::sim {
+class VirtualBus;
+}
+
+namespace snake3::app {
+
+// The flags every bus subcommand takes.
+[[nodiscard]] std::vector<FlagSpec> connection_flags();
+// The configuration: --config FILE (required unless `config_optional`) with --set overrides.
+// On error prints the message naming the key and returns nullptr (exit 2).
+[[nodiscard]] std::unique_ptr<config::Config> load_config_from_flags(const ParsedFlags& f,
+                                                                     bool config_optional = false);
+
+class Connection {
+ public:
+  ~Connection();
+  [[nodiscard]] hal::SerialPort& port() { return *port_; }
+  [[nodiscard]] hal::Clock& clock() { return *clock_; }
+  [[nodiscard]] hal::DirectionPin& pin() { return *pin_; }
+  [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] std::uint32_t baud() const { return baud_; }
+  [[nodiscard]] bool simulated() const { return sim_ != nullptr; }
+  [[nodiscard]] sim::VirtualBus* virtual_bus() { return sim_.get(); }
+  // Opens the port at baud() (for commands other than run, which opens it itself).
+  hal::SerialStatus open();
+  // A bus master on this connection with the configuration's bus options.
+  [[nodiscard]] std::unique_ptr<dxl::Bus> make_bus(const config::Config& cfg);
+
+  // Builds the connection from --sim/--sim-chain/--realtime or --port/--baud. The port is not
+  // opened (the runtime opens it). On error sets `error` and `exit_code` (2 usage, 5 GPIO).
+  static std::unique_ptr<Connection> from_flags(const ParsedFlags& f, const config::Config& cfg,
+                                                std::string& error, int& exit_code);
+
+ private:
+  Connection() = default;
+  std::unique_ptr<sim::VirtualBus> sim_;
+  std::unique_ptr<hal::SerialPort> tty_;
+  std::unique_ptr<hal::Clock> own_clock_;
+  std::unique_ptr<hal::DirectionPin> own_pin_;
+  hal::SerialPort* port_ = nullptr;
+  hal::Clock* clock_ = nullptr;
+  hal::DirectionPin* pin_ = nullptr;
+  std::string path_;
+  std::uint32_t baud_ = 0;
+};
+
+}  // namespace snake3::app

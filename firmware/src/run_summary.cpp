@@ -1,0 +1,51 @@
+#include "run_summary.hpp"
+
+#include <fmt/format.h>
+
+#include <numbers>
+
+namespace snake3::app {
+
+std::string format_summary(const RunSummary& s, const std::vector<JointMap>& joints,
+                           const std::string& title) {
+  constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+  std::string o = fmt::format("== {} ==\n", title);
+  o += fmt::format("outcome         {} (exit {})\n", s.outcome, s.exit_code);
+  if (!s.fault_text.empty()) o += fmt::format("fault           {}\n", s.fault_text);
+  o += fmt::format("duration        {:.3f} s on the loop clock ({:.3f} s of gait), {} ticks\n",
+                   s.duration_s, s.gait_time_s, s.ticks);
+  o += fmt::format("loop rate       {:.2f} Hz achieved, {:.2f} Hz target\n", s.rate_achieved_hz,
+                   s.rate_target_hz);
+  o += fmt::format("lateness        worst {:.0f} us, {} missed deadlines\n", s.worst_late_us,
+                   s.missed_deadlines);
+  o += fmt::format(
+      "bus time/tick   mean {:.0f} us, max {:.0f} us of the {:.0f} us period ({:.0f} %); "
+      "wire budget {:.0f} us, {} of {} servos read a tick\n",
+      s.bus_us_per_tick_mean, s.bus_us_per_tick_max, s.period_us,
+      s.period_us > 0 ? 100.0 * s.bus_us_per_tick_mean / s.period_us : 0.0, s.bus_budget_us,
+      s.servos_read_per_tick, joints.size());
+  o += fmt::format(
+      "packets         {} sent, {} replies; {} timeouts, {} checksum errors, {} retries, "
+      "{} wrong IDs, {} truncated\n",
+      s.bus.packets_sent, s.bus.packets_received, s.bus.timeouts, s.bus.checksum_errors,
+      s.bus.retries, s.bus.wrong_ids, s.bus.truncated);
+  o += fmt::format("start-up        {} EEPROM register writes\n", s.eeprom_writes);
+  o += "joint  id  peak goal          peak predicted torque  peak measured load\n";
+  for (std::size_t j = 0; j < s.joints.size() && j < joints.size(); ++j) {
+    const auto& js = s.joints[j];
+    o += fmt::format("{:5d} {:3d}  {:6.3f} rad {:5.1f}°  {:8.3f} N·m             {:7.3f} N·m\n",
+                     j + 1, joints[j].id, js.peak_goal_rad, js.peak_goal_rad * kRadToDeg,
+                     js.peak_predicted_torque_nm, js.peak_load_nm);
+  }
+  if (s.goals_refused > 0) o += fmt::format("goals refused   {}\n", s.goals_refused);
+  if (s.telemetry_path.empty()) {
+    o += "telemetry       none (--telemetry FILE.csv)\n";
+  } else {
+    o += fmt::format(
+        "telemetry       {} ({} rows{})\n", s.telemetry_path, s.telemetry_rows,
+        s.telemetry_dropped > 0 ? fmt::format(", {} dropped", s.telemetry_dropped) : std::string());
+  }
+  return o;
+}
+
+}  // namespace snake3::app

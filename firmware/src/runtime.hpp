@@ -1,0 +1,207 @@
+#pragma once
+// The firmware runtime (issue 5): safe start-up, the fixed-rate gait loop, fault monitoring and
+// policies, telemetry and the run summary. Library-like: it runs on whatever port, clock and
+// direction pin it is given, so the same code drives a real TTY (LinuxSerialPort + LinuxClock),
+// dxl-sim over a pty, and the in-process sim::VirtualBus on its SimClock (tests, --sim).
+//
+// Lifecycle (ros2_control's configure -> activate -> cyclic -> deactivate, STYLE.md):
+//   open_and_check()    ping every configured ID, check the model       (fails: exit 5)
+//   configure_servos()  EEPROM written only where it differs, verified  (fails: exit 5)
+//   plan_gait()         the planner with the configured limits          (refused: exit 4)
+//   activate()          goals = present pose, torque on                 (fails: exit 5)
+//   begin_loop(); while (tick()) {}    approach to the first pose, then the gait
+//   finish()            rest/fault policy, telemetry flushed, summary   -> exit code
+// run() does all of it. tick() neither allocates nor throws nor logs (counters only).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+#include "fault_monitor.hpp"
+#include "loop_scheduler.hpp"
+#include "snake3/dxl/bus.hpp"
+#include "snake3/gait/params.hpp"
+#include "snake3/gait/plan.hpp"
+#include "snake3/gait/trajectory.hpp"
+#include "snake3/hal/clock.hpp"
+#include "snake3/hal/direction_pin.hpp"
+#include "snake3/hal/serial_port.hpp"
+#include "telemetry.hpp"
+
+namespace snake3::app {
+
+inline constexpr int kMaxServos = 32;
+
+struct RunOptions {
+  std::string port_path = "sim:";   // passed to SerialPort::open
+  std::uint32_t baud = 0;           // 0: the configuration's bus.baud
+  double duration_s = -1;           // run length (s of gait); < 0: the configuration's
+  std::string telemetry_path;       // "" = no telemetry file
+  bool lossless_telemetry = false;  // simulated time: the tick may wait for the writer
+  bool realtime_priority = true;    // try SCHED_FIFO + mlockall for the loop
+  bool status_line = true;          // the once-a-second console status line
+  bool handle_signals = true;       // SIGINT/SIGTERM stop the gait (see signals.hpp)
+};
+
+struct StartupError {
+  int exit_code = 5;
+  std::string message;
+};
+using StartupStatus = Result<void, StartupError>;
+
+struct JointSummary {
+  double peak_goal_rad = 0;             // max |commanded angle|
+  double peak_predicted_torque_nm = 0;  // max |tau| of the plan
+  double peak_load_nm = 0;              // max |measured load|
+};
+
+struct RunSummary {
+  int exit_code = 0;
+  std::string outcome;    // "finished", "stopped by signal", "fault: ..."
+  double duration_s = 0;  // loop time on the run's clock (approach + gait)
+  double gait_time_s = 0;
+  std::int64_t ticks = 0;
+  double rate_target_hz = 0;
+  double rate_achieved_hz = 0;
+  double worst_late_us = 0;
+  std::int64_t missed_deadlines = 0;
+  std::vector<JointSummary> joints;
+  dxl::BusStats bus{};
+  std::uint64_t parser_checksum_errors = 0;
+  double bus_us_per_tick_mean = 0;
+  double bus_us_per_tick_max = 0;
+  double bus_budget_us = 0;  // nominal wire time a tick needs (start-up estimate)
+  double period_us = 0;
+  int servos_read_per_tick = 0;
+  std::string telemetry_path;
+  std::int64_t telemetry_rows = 0;
+  std::int64_t telemetry_dropped = 0;
+  std::int64_t goals_refused = 0;
+  Fault fault{};
+  std::string fault_text;
+  std::uint64_t eeprom_writes = 0;  // registers written at start-up (0 on a configured chain)
+};
+
+// Per-joint calibration and limits, derived once from the configuration.
+struct JointMap {
+  std::uint8_t id = 0;
+  int offset = 0;                                 // position units added to 512
+  int direction = 1;                              // +1 / -1
+  std::uint16_t min_units = 0, max_units = 1023;  // joint range in servo units (CW/CCW limits)
+  double limit_rad = 0;                           // |phi| allowed (half the joint range)
+
+  [[nodiscard]] double units_to_rad(std::uint16_t u) const;
+  [[nodiscard]] std::int32_t rad_to_units(double rad) const;
+};
+
+[[nodiscard]] std::vector<JointMap> joint_maps(const config::Config& cfg);
+
+// Nominal wire time of one tick at `baud`: one SYNC_WRITE of goal + speed to `servos` servos
+// plus `reads` READ(36, 6) transactions with their return delay (reference
+// dynamixel-protocol1.md, "Wire budget at 1 Mbps").
+[[nodiscard]] hal::Nanos tick_wire_time(int servos, int reads, std::uint32_t baud,
+                                        std::uint32_t return_delay_us);
+
+class Robot {
+ public:
+  Robot(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, config::Config cfg,
+        RunOptions options);
+  ~Robot();
+  Robot(const Robot&) = delete;
+  Robot& operator=(const Robot&) = delete;
+
+  StartupStatus open_and_check();
+  StartupStatus configure_servos();
+  StartupStatus plan_gait();
+  StartupStatus activate();
+  // Opens telemetry, enters real time, starts the schedule.
+  StartupStatus begin_loop();
+  // One tick. False once the loop is over (gait done, stopped at rest, or a fault).
+  bool tick();
+  // Fault policy (or rest policy after a finish/stop), telemetry flushed; the exit code.
+  int finish();
+  // All of the above; logs each step and the start-up failures.
+  int run();
+
+  [[nodiscard]] const RunSummary& summary() const { return summary_; }
+  [[nodiscard]] dxl::Bus& bus() { return bus_; }
+  [[nodiscard]] const config::Config& config() const { return cfg_; }
+  [[nodiscard]] const std::vector<JointMap>& joints() const { return joints_; }
+  [[nodiscard]] const FaultMonitor& monitor() const { return monitor_; }
+  [[nodiscard]] const gait::Trajectory* trajectory() const { return trajectory_.get(); }
+  [[nodiscard]] const gait::Plan* plan() const { return plan_.get(); }
+  // Gait time of the tick just run (s; negative during the approach).
+  [[nodiscard]] double gait_time_s() const { return last_t_s_; }
+  // Gait time at which the approach ended and the gait began, on the run's clock.
+  [[nodiscard]] hal::Nanos gait_start() const { return gait_t0_; }
+  // Asks the loop to ramp the gait to rest (what SIGINT does).
+  void request_stop() { stop_requested_ = true; }
+
+ private:
+  enum class Phase { kApproach, kGait, kStopping, kDone, kFault };
+
+  void sample_goals(const TickTiming& timing);
+  bool send_goals();
+  void read_feedback(double t_s);
+  void status_line_if_due();
+  void apply_policy(bool fault);
+  std::string describe_fault() const;
+
+  hal::SerialPort& port_;
+  hal::Clock& clock_;
+  hal::DirectionPin& pin_;
+  config::Config cfg_;
+  RunOptions opt_;
+  dxl::Bus bus_;
+  std::vector<JointMap> joints_;
+  int n_ = 0;
+
+  std::unique_ptr<gait::Trajectory> trajectory_;
+  std::unique_ptr<gait::Plan> plan_;
+  double run_end_s_ = 0;  // gait time at which the run is over (at rest)
+  double stop_ramp_s_ = 1.0;
+  std::vector<double> predicted_peak_nm_;
+
+  LoopScheduler sched_;
+  FaultMonitor monitor_;
+  std::unique_ptr<TelemetryWriter> telemetry_;
+  bool realtime_entered_ = false;
+  bool rt_fifo_ = false, rt_locked_ = false;
+
+  Phase phase_ = Phase::kApproach;
+  bool stop_requested_ = false;
+  bool loop_begun_ = false;
+  int signals_seen_ = 0;
+  hal::Nanos approach_t0_{0};
+  double approach_s_ = 0;
+  hal::Nanos gait_t0_{0};
+  double last_t_s_ = 0;
+  std::array<double, kMaxServos> approach_from_rad_{};
+  std::array<double, kMaxServos> first_pose_rad_{};
+
+  // Per-tick buffers (preallocated; the tick writes into them).
+  gait::JointSample sample_{};
+  std::array<double, kMaxServos> goal_rad_{};
+  std::array<double, kMaxServos> speed_radps_{};
+  std::array<std::uint16_t, kMaxServos> goal_units_{};
+  std::array<std::uint16_t, kMaxServos> last_sent_units_{};
+  bool any_goal_sent_ = false;
+  std::array<std::array<std::uint8_t, 4>, kMaxServos> sync_data_{};
+  std::array<dxl::SyncEntry, kMaxServos> sync_entries_{};
+  TelemetryRow row_{};
+  int reads_per_tick_ = 0;
+  int rr_next_ = 0;
+
+  // Counters, reported outside the tick (status line, summary).
+  RunSummary summary_{};
+  hal::Nanos next_status_{0};
+  std::int64_t status_ticks_ = 0;
+  hal::Nanos status_worst_late_{0};
+  double status_peak_load_nm_ = 0;
+  std::uint64_t eeprom_writes_ = 0;
+};
+
+}  // namespace snake3::app
