@@ -17,6 +17,15 @@ target_link_libraries(snake3_physics PUBLIC snake3_hal PRIVATE mujoco::mujoco)
 target_compile_definitions(snake3_physics INTERFACE SNAKE3_HAVE_PHYSICS=1)
 snake3_target_defaults(snake3_physics)
 
+
+# The adapter from the YAML configuration (firmware/config/): a separate target so the model
+# itself stays free of yaml-cpp and the config types.
+if(TARGET snake3_config OR EXISTS ${PROJECT_SOURCE_DIR}/firmware/config/gait_params.cpp)
+  add_library(snake3_physics_config STATIC src/from_config.cpp)
+  target_link_libraries(snake3_physics_config PUBLIC snake3_physics snake3_config)
+  snake3_target_defaults(snake3_physics_config)
+endif()
+
 # The comparison tool (tools/physics/) lives outside this folder but exists only with it.
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/physics/CMakeLists.txt)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tools/physics ${PROJECT_BINARY_DIR}/tools/physics)

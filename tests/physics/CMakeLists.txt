@@ -14,3 +14,7 @@ snake3_add_gtest(test_physics_servo_model SOURCES test_servo_model.cpp
   LIBS snake3_physics LABELS unit)
 snake3_add_gtest(test_physics_model SOURCES test_model.cpp
   LIBS snake3_physics LABELS unit)
+if(TARGET snake3_gait)
+  snake3_add_gtest(test_physics_world SOURCES test_world.cpp
+    LIBS snake3_physics snake3_gait LABELS integration)
+endif()

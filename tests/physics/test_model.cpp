@@ -48,8 +48,8 @@ TEST(Model, LinkEndShapeChangesOnlyTheGeoms) {
   flat.link_end = LinkEnd::kFlat;
   const std::string rounded_text = generate_mjcf(fum_snake3(), WorldParams{});
   const std::string flat_text = generate_mjcf(flat, WorldParams{});
-  EXPECT_EQ(flat_text.find("cylinder"), std::string::npos);
-  EXPECT_NE(rounded_text.find("cylinder"), std::string::npos);
+  EXPECT_EQ(flat_text.find("capsule"), std::string::npos);
+  EXPECT_NE(rounded_text.find("capsule"), std::string::npos);
 }
 
 TEST(Model, MujocoLoadsItWithEightServosAndTheBodyAtRestOnTheFloor) {

@@ -94,8 +94,11 @@ std::string generate_mjcf(const BodyParams& body, const WorldParams& world) {
   append(x, "    <geom contype=\"2\" conaffinity=\"1\" condim=\"3\" friction=\"" + friction +
                 "\" solref=\"" + solref +
                 "\" solimp=\"0.95 0.99 0.001\" rgba=\"0.8 0.6 0.2 1\"/>\n");
+  // The hard stops: as stiff as the step allows (time constant 4 steps), so 1.5 N·m pushes
+  // the light tail link less than a degree past its stop.
   append(x, "    <joint armature=\"" + num(world.armature_kgm2) + "\" damping=\"" +
-                num(world.gear_damping_nmsprad) + "\"/>\n");
+                num(world.gear_damping_nmsprad) + "\" solreflimit=\"" +
+                num(4.0 * world.timestep_s) + " 1\" solimplimit=\"0.95 0.99 0.001\"/>\n");
   append(x, "  </default>\n");
   append(x, "  <worldbody>\n");
   append(x,
@@ -133,17 +136,21 @@ std::string generate_mjcf(const BodyParams& body, const WorldParams& world) {
                   num(inertia) + " " + num(inertia) + "\"/>\n");
     // Only the pitch inertia matters: the planar root forbids roll and yaw. Equal diagonal
     // entries keep MuJoCo's triangle-inequality check satisfied for any value.
-    const double cz = (top - ha) / 2.0;  // box centre height relative to the axis line
-    append(x, indent + "  <geom name=\"" + name + "_box\" type=\"box\" pos=\"" + num(-l / 2.0) +
-                  " 0 " + num(cz) + "\" size=\"" + num(l / 2.0) + " " + num(half_w) + " " +
-                  num(body.height_m / 2.0) + "\"/>\n");
-    if (body.link_end == LinkEnd::kRounded) {
-      // Arcs of radius ha about the joint axes: each link owns the arc at its rear joint (and
-      // the head its nose too), so no two geoms touch the floor at the same point.
-      const std::string cyl = "\" type=\"cylinder\" size=\"" + num(ha) + " " + num(half_w) +
-                              "\" quat=\"0.70710678 0.70710678 0 0\"/>\n";
-      if (i == 0) append(x, indent + "  <geom name=\"" + name + "_nose\" pos=\"0 0 0" + cyl);
-      append(x, indent + "  <geom name=\"" + name + "_end\" pos=\"" + num(-l) + " 0 0" + cyl);
+    if (body.link_end == LinkEnd::kFlat) {
+      // The rectangular sidewall: a box from joint to joint, its bottom corners under the axes.
+      const double cz = (top - ha) / 2.0;  // box centre height relative to the axis line
+      append(x, indent + "  <geom name=\"" + name + "_box\" type=\"box\" pos=\"" + num(-l / 2.0) +
+                    " 0 " + num(cz) + "\" size=\"" + num(l / 2.0) + " " + num(half_w) + " " +
+                    num(body.height_m / 2.0) + "\"/>\n");
+    } else {
+      // Section 6.1's curvilinear sidewall: below the axis line the profile is the convex hull of
+      // two arcs of radius h_axis about the joint axes (a capsule from joint to joint: a link
+      // rolls over its ends instead of striking the floor with a corner); above it, the box.
+      append(x, indent + "  <geom name=\"" + name + "_keel\" type=\"capsule\" fromto=\"0 0 0 " +
+                    num(-l) + " 0 0\" size=\"" + num(ha) + "\"/>\n");
+      append(x, indent + "  <geom name=\"" + name + "_box\" type=\"box\" pos=\"" + num(-l / 2.0) +
+                    " 0 " + num(top / 2.0) + "\" size=\"" + num(l / 2.0) + " " + num(half_w) + " " +
+                    num(top / 2.0) + "\"/>\n");
     }
     indent += "  ";
   }

@@ -45,13 +45,15 @@ struct WorldParams {
   double mu = 0.3;             // Coulomb friction, link on floor (contact.mu)
   double gravity_mps2 = 9.81;  // contact.gravity
   double joint_range_rad = 125.0 * 3.14159265358979323846 / 360.0;  // ± half of limits.joint_range
-  // Fixed step (s). 0.5 ms: the servo's P law and back-EMF are stiff on the light tail link
-  // (K/I ~ 3e4 s^-2) and the contacts are made stiff (time constant 5 ms) so that flat corners
-  // show their impacts; MuJoCo wants the contact time constant >= 2 steps. docs/physics.md has the
-  // convergence check (travel and torque peaks at 0.25 / 0.5 / 1 ms).
+  // Fixed step (s). 0.5 ms: the servo's P law is stiff on the light tail link (K/I ~ 3e4
+  // s^-2), the hard stops are made as stiff as 4 steps allow, and MuJoCo wants the contact time
+  // constant >= 2 steps. docs/physics.md has the convergence check (0.25 / 0.5 / 1 ms).
   double timestep_s = 0.0005;
-  double contact_timeconst_s = 0.005;  // solref[0]: contact stiffness as a time constant
-  double contact_dampratio = 1.0;      // solref[1]
+  // Contact stiffness as a time constant (solref[0]): 10 ms sinks the resting robot ~1 mm into
+  // the floor; stiffer (5 ms) makes the servo-contact loop buzz on rolling ends, softer (20 ms,
+  // MuJoCo's default) blurs the impacts the link-end comparison is about.
+  double contact_timeconst_s = 0.01;
+  double contact_dampratio = 1.0;  // solref[1]
   // Reflected rotor inertia at each joint (kg m^2). The AX-12's 254:1 gearbox makes the motor's
   // rotor felt at the output; small against the links (m l^2/12 ≈ 7e-5), kept small so the
   // measured torques stay comparable with the Lagrange model (which has none).
