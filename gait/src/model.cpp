@@ -69,8 +69,8 @@ void BodyModel::kinematics(const BodyState& q, BodyKinematics& out) const {
     const Vec2& dp = out.dp[us(j)];
     const Vec2& ddp = out.ddp[us(j)];
     // Eqs. 15-20 with d = d_j. Correction (eqs. 19-20): the tangential term is l theta'' (the
-    // print has l theta' theta''), and in eq. 20 the centripetal term is -d theta'^2 sin theta
-    // (the print has +). Both are the second derivative of eqs. 15-16.
+    // print has l theta' theta''; paper-corrections C7), and in eq. 20 the centripetal term is -d
+    // theta'^2 sin theta (the print has +). Both are the second derivative of eqs. 15-16.
     const auto along = [&](double len, Vec2& pos, Vec2& vel, Vec2& acc) {
       pos = {p.x + len * c, p.z + len * s};
       vel = {dp.x - len * w * s, dp.z + len * w * c};
@@ -88,7 +88,7 @@ void BodyModel::kinematics(const BodyState& q, BodyKinematics& out) const {
   }
   // Eqs. 21-27, corrected: the body's CoM is the mass-weighted mean of the link CoMs, not the
   // mean of the joint points (eq. 22 as printed; for equal uniform links the two differ by the
-  // half weight of the end points).
+  // half weight of the end points; paper-corrections C8).
   out.com = {m_c.x / mtot_, m_c.z / mtot_};
   out.dcom = {m_dc.x / mtot_, m_dc.z / mtot_};
   out.ddcom = {m_ddc.x / mtot_, m_ddc.z / mtot_};
@@ -118,7 +118,7 @@ void BodyModel::lagrange_terms(const BodyState& q, const ContactForces& f,
     for (int k = j + 1; k < n; ++k) {
       // ^pM_jk, j < k: [m_k d_k l_j + (sum_{i>k} m_i) l_j l_k] cos(theta_j - theta_k) = l_j mu_k
       // cos(..). Correction: the print has m_k d_k l_k (the column's length) where the row's
-      // l_j belongs; equal only for equal link lengths.
+      // l_j belongs; equal only for equal link lengths (paper-corrections C9).
       const double cjk = l_[us(j)] * mu_[us(k)];
       const double cosd = c[us(j)] * c[us(k)] + s[us(j)] * s[us(k)];
       const double sind = s[us(j)] * c[us(k)] - c[us(j)] * s[us(k)];  // sin(theta_j - theta_k)
@@ -129,7 +129,7 @@ void BodyModel::lagrange_terms(const BodyState& q, const ContactForces& f,
       out.H(j) += cjk * sind * w2[us(k)];
       out.H(k) -= cjk * sind * w2[us(j)];
     }
-    // ^qM (as printed) and ^pN = ^qM^T (the print's "^pN = ^pM^T" cannot be: ^pN is n x 2).
+    // ^qM (as printed) and ^pN = ^qM^T (the print's "^pN = ^pM^T" cannot be: ^pN is n x 2; C10).
     out.M(ix, j) = -s[us(j)] * mu_[us(j)];
     out.M(iz, j) = c[us(j)] * mu_[us(j)];
     out.M(j, ix) = out.M(ix, j);
@@ -138,7 +138,7 @@ void BodyModel::lagrange_terms(const BodyState& q, const ContactForces& f,
     out.H(ix) -= c[us(j)] * mu_[us(j)] * w2[us(j)];
     out.H(iz) -= s[us(j)] * mu_[us(j)] * w2[us(j)];
     // ^pG, correction: cos(theta_j) [m_j d_j + (sum_{k>j} m_k) l_j] g = dV/dtheta_j of eq. 39;
-    // the print has a stray sin(theta_j) multiplying the second term.
+    // the print has a stray sin(theta_j) multiplying the second term (paper-corrections C11).
     out.G(j) = g_ * c[us(j)] * mu_[us(j)];
   }
   out.M(ix, ix) = mtot_;
@@ -147,8 +147,8 @@ void BodyModel::lagrange_terms(const BodyState& q, const ContactForces& f,
   // Ground forces: F = -Q(friction), S = -Q(normal), where Q is the generalized force of eq. 33
   // (Q_theta_j = l_j [-sin theta_j sum_{p>j} f_p + cos theta_j sum_{p>j} N_p]) and eqs. 34-35
   // (Q_xb = sum of all f_p, Q_zb = sum of all N_p: the print's lower limit i = j + 1 is a stray
-  // j). Correction: ^pS_j = -l_j cos theta_j sum N (the print has +, which contradicts its own
-  // ^qS = [0, -sum N] and eq. 33).
+  // j; C13). Correction: ^pS_j = -l_j cos theta_j sum N (the print has +, which contradicts its
+  // own ^qS = [0, -sum N] and eq. 33; C12).
   for (int e = 0; e < f.count; ++e) {
     const int p = f.point[us(e)];
     const double fx = f.fx_n[us(e)];
@@ -186,7 +186,7 @@ double BodyModel::kinetic_energy(const BodyState& q) const {
   for (int j = 0; j < n_; ++j) {
     const Vec2& v = k.dc[us(j)];
     const double w = q.dtheta_radps[us(j)];
-    // Eq. 36 with the CoM velocities of eqs. 17-18 (the print writes the joint velocities).
+    // Eq. 36 with the CoM velocities of eqs. 17-18 (the print writes the joint velocities; C14).
     e += 0.5 * I_[us(j)] * w * w + 0.5 * m_[us(j)] * (v.x * v.x + v.z * v.z);
   }
   return e;
@@ -252,7 +252,8 @@ void solve_eq48(const BodyModel& model, const BodyState& q, const double* ddphi_
   const Eigen::Matrix2d qNinv = qN.inverse();  // diag(1 / sum m)
   const Eigen::Vector2d qrest = t.H.tail(2) + t.F.tail(2) + t.G.tail(2) + t.S.tail(2);
   const VecQ prest = t.H.head(n) + t.F.head(n) + t.G.head(n) + t.S.head(n);
-  // Reduced inertia pM - pN qN^-1 qM (eq. 48), theta'' = E phi'' + e theta_1'' (eq. 42).
+  // Reduced inertia pM - pN qN^-1 qM (eq. 48), theta'' = E phi'' + e theta_1'' (eq. 42, with
+  // phi of dimension n - 1 and E n x (n - 1): paper-corrections C15).
   const MatQ R = pM - pN * qNinv * qM;
   VecQ Ephi = VecQ::Zero(n);
   for (int i = 1; i < n; ++i) Ephi(i) = Ephi(i - 1) + ddphi_radps2[us(i) - 1];
@@ -279,7 +280,8 @@ NormalPair paper_normal_forces(double total_mass_kg, double gravity_mps2, const 
   const double W = total_mass_kg * gravity_mps2;
   const double d = x_cp2 - x_cp1;
   NormalPair r;
-  // Eq. 29 (moment about cp1, ground at z = 0) and eq. 30 (vertical balance), as printed.
+  // Eq. 29 (moment about cp1, ground at z = 0) and eq. 30 (vertical balance), as printed: an
+  // approximation that lumps the links' inertia at the body CoM (paper-corrections C17).
   r.n2 = ((W + total_mass_kg * ddcom.z) * (com.x - x_cp1) - total_mass_kg * ddcom.x * com.z) / d;
   r.n1 = total_mass_kg * ddcom.z + W - r.n2;
   return r;

@@ -112,7 +112,8 @@ void Trajectory::sample_stopping(double t_s, double stop_t_s, double ramp_s,
   const auto [A, dA, ddA] = out.envelope;
   // Eq. 2 integrated exactly: g_i(s) = cos(c(s + sigma_i)) - cos(c(s + sigma_{i-1})), with
   // g' = dg/ds and g'' = d2g/ds2 taken analytically (corrects eqs. 4-5, which print sin where the
-  // derivative of eq. 3 gives cos and the wrong sign on the s-dot^2 term).
+  // derivative of eq. 3 gives cos and the wrong sign on the s-dot^2 term; paper-corrections
+  // C2-C4).
   // phi = alpha A g;  phi-dot = alpha (A' g + A g' s-dot);
   // phi-ddot = alpha (A'' g + 2 A' g' s-dot + A (g'' s-dot^2 + g' s-ddot)).
   double cos_prev = std::cos(c * s);

@@ -6,7 +6,7 @@
 // Why not eqs. 47-48 integrated as printed: the paper integrates theta_1 and r_b from eq. 47-48
 // with the normal forces of eqs. 29-30, but eq. 30 is the z_b row of eq. 45 itself, so the
 // vertical motion is left undetermined and the body drifts through (or off) the ground. Here the
-// contact closes the problem (docs/paper-corrections.md, "Inverse dynamics"):
+// contact closes the problem (docs/paper-corrections.md, C18; the split over three supports, C19):
 //  - Pose: the body rests on the ground with its lowest points: the edge of the convex hull of
 //    its points P_1..P_{n+1} (eq. 9 plus the tail tip) under which the CoM lies (static
 //    stability, section 6.2); theta_1 and z_b follow from the shape, theta_1' , theta_1'', z_b',

@@ -110,7 +110,7 @@ class BodyModel {
   std::array<double, kMaxLinks> mu_{};    // m_j d_j + l_j msuf_j
 };
 
-// Eq. 48 (with eq. 45's ^pH read as ^qH and eq. 44-45's N theta-dot read as N r_b''): given
+// Eq. 48 (with eq. 45's ^pH read as ^qH and eq. 44-45's N theta-dot read as N r_b'', C16): given
 // theta, theta-dot, the shape acceleration phi'' and the ground forces, the joint torques and
 // the head's angular acceleration; then r_b'' from eq. 47. `q.ddtheta` and `q.ddrb` are
 // ignored on input.
