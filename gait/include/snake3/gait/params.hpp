@@ -58,7 +58,7 @@ struct GaitParams {
 
 // Three or more points within ContactParams::touch_tolerance_m of the support line make the
 // split of the load statically indeterminate; the rule chooses the split
-// (docs/paper-corrections.md, "Contact").
+// (docs/paper-corrections.md, C19, with its effect on the torques).
 enum class SupportRule {
   kOutermost,    // the paper's model: only the two outermost touching points carry the load
   kMinimumNorm,  // every touching point carries load: the least-squares split, which is that of
