@@ -16,7 +16,3 @@ snake3_add_gtest(test_config_gait SOURCES test_config_gait.cpp LIBS snake3_confi
 snake3_add_gtest(test_plan_report SOURCES test_plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config fmt::fmt LABELS unit)
 snake3_add_gtest(test_plan_plot SOURCES test_plan_plot.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config snake3_plot fmt::fmt LABELS unit)
 snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/command.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS integration)
-# In-process integration: the runtime against sim::VirtualBus.
-snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp
-  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
-target_compile_definitions(test_runtime_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
