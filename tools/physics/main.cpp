@@ -5,6 +5,7 @@
 //   snake3-physics mjcf    [--config F] [--set k=v]...       the generated MuJoCo model
 //   snake3-physics crawl   [...] [--duration S] [--csv F]     one run of the configured gait
 //   snake3-physics speed   [...]      K_n = 2: CoM speed over wave periods x winding angles
+//   snake3-physics fig7    [...]      joint torques: physics against the Lagrange model (plan)
 //   snake3-physics fig11   [...]      flat against rounded link ends (peak torque, torque rate)
 //   snake3-physics fig14   [...]      K_n = 1, 1.5, 2: CoM travel and height, joint torque
 //   common: --out DIR (default physics-out), --dt S (physics step), --rate HZ (goal rate:
@@ -22,6 +23,7 @@
 #include "config/gait_params.hpp"
 #include "drive.hpp"
 #include "plot.hpp"
+#include "snake3/gait/plan.hpp"
 #include "snake3/physics/from_config.hpp"
 
 namespace {
@@ -51,7 +53,7 @@ struct Setup {
 
 int usage(const char* why) {
   std::fprintf(stderr,
-               "snake3-physics: %s\nusage: snake3-physics mjcf|crawl|speed|fig11|fig14 "
+               "snake3-physics: %s\nusage: snake3-physics mjcf|crawl|speed|fig7|fig11|fig14 "
                "[--config FILE] [--set key=value]... [--out DIR] [--dt S] [--rate HZ] "
                "[--duration S] [--csv FILE]\n",
                why);
@@ -327,6 +329,85 @@ int cmd_fig14(const Options& o) {
              : 3;
 }
 
+int cmd_fig7(const Options& o) {
+  const double rate = o.rate_hz > 0.0 ? o.rate_hz : 1000.0;
+  Setup s;
+  if (!load(o, {}, s)) return 2;
+  const gait::GaitParams& g = s.gait.gait;
+  const double duration = run_length(o, g, 20.0);
+  gait::GaitParams planned = g;
+  if (planned.profile == gait::Profile::kContinuous && planned.duration_s <= 0.0) {
+    planned.duration_s = duration;  // the planner needs a finite horizon
+  }
+  // The Lagrange model of gait/ for the same gait, at 100 Hz (limits not enforced here: the
+  // comparison wants the torques whatever they are).
+  const double plan_hz = 100.0;
+  const gait::PlanResult pr =
+      gait::plan(s.gait.robot, planned, s.gait.contact, s.gait.limits, plan_hz);
+  const gait::Plan& plan = pr.plan;
+  tools::Trace tr;
+  if (!run(s, planned, duration, rate, tr)) return 3;
+  const int mid = middle_joint(tr.joints);
+  std::printf(
+      "joint torques, physics (MuJoCo, AX-12 law) against the Lagrange model (gait plan)\n");
+  std::printf(
+      "%s, K_n %.2f, alpha %.4f rad, wave %.3f m/s, mu %.2f, %s ends, %.0f s, from t = %.1f s\n",
+      s.cfg.robot.name.c_str(), g.kn, g.alpha_rad, g.wave_speed_mps, s.physics.world.mu,
+      to_string(s.cfg.robot.link_end).data(), duration, g.ramp_s);
+  std::printf(
+      "joint  peak physics N·m  peak Lagrange N·m  RMS physics  RMS Lagrange  RMS diff N·m\n");
+  std::vector<Series> lag(static_cast<std::size_t>(tr.joints)), phy(lag.size());
+  for (int j = 0; j < tr.joints; ++j) {
+    double pp = 0, pl = 0, sp = 0, sl = 0, sd = 0;
+    int n = 0;
+    Series& ls = lag[static_cast<std::size_t>(j)];
+    Series& ps = phy[static_cast<std::size_t>(j)];
+    for (std::size_t k = 0; k < plan.size(); ++k) {
+      const double t = plan.t(k);
+      const auto i = static_cast<std::size_t>(std::llround(t / tr.sample_dt_s));
+      if (i >= tr.t_s.size()) break;
+      const double tl = plan.tau(k, j);
+      const double tp = tr.torque_nm[i][static_cast<std::size_t>(j)];
+      ls.x.push_back(t);
+      ls.y.push_back(tl);
+      if (t < g.ramp_s) continue;
+      pp = std::max(pp, std::fabs(tp));
+      pl = std::max(pl, std::fabs(tl));
+      sp += tp * tp;
+      sl += tl * tl;
+      sd += (tp - tl) * (tp - tl);
+      ++n;
+    }
+    for (std::size_t i = 0; i < tr.t_s.size(); i += 10) {
+      ps.x.push_back(tr.t_s[i]);
+      ps.y.push_back(tr.torque_nm[i][static_cast<std::size_t>(j)]);
+    }
+    const double dn = std::max(1, n);
+    std::printf("%5d  %16.3f  %17.3f  %11.3f  %12.3f  %12.3f\n", j + 1, pp, pl, std::sqrt(sp / dn),
+                std::sqrt(sl / dn), std::sqrt(sd / dn));
+  }
+  if (pr.violation) std::printf("planner: %s\n", pr.violation->describe().c_str());
+  std::vector<Panel> panels;
+  for (int j : {mid, 1, tr.joints}) {
+    Series a = phy[static_cast<std::size_t>(j - 1)];
+    a.label = "physics (MuJoCo + AX-12 law)";
+    a.rgb = tools::colour(0);
+    Series b = lag[static_cast<std::size_t>(j - 1)];
+    b.label = "Lagrange model (gait plan)";
+    b.rgb = tools::colour(1);
+    b.dashed = true;
+    panels.push_back({"joint " + std::to_string(j) + (j == mid ? " (middle)" : ""),
+                      "t (s)",
+                      "tau (N·m)",
+                      {a, b}});
+  }
+  std::filesystem::create_directories(o.out_dir);
+  return write(o.out_dir + "/physics-fig7.png",
+               "Paper Fig. 7, ours: joint torque, physics against the Lagrange model", panels)
+             ? 0
+             : 3;
+}
+
 int cmd_fig11(const Options& o) {
   const double rate = o.rate_hz > 0.0 ? o.rate_hz : 1000.0;
   std::vector<Panel> panels(2);
@@ -396,6 +477,7 @@ int main(int argc, char** argv) {
   if (o.command == "mjcf") return cmd_mjcf(o);
   if (o.command == "crawl") return cmd_crawl(o);
   if (o.command == "speed") return cmd_speed(o);
+  if (o.command == "fig7") return cmd_fig7(o);
   if (o.command == "fig11") return cmd_fig11(o);
   if (o.command == "fig14") return cmd_fig14(o);
   return usage(("unknown command " + o.command).c_str());
