@@ -171,6 +171,18 @@ void Ax12Servo::step(hal::Nanos t, double imposed_velocity) {
   t_ = t;
   const bool driven = torque_on() && reg(reg::kTorqueLimit) != 0;
   const bool stalled = stuck_ || (overload_cause_ && !overload_latched_);
+  if (opts_.external_motion) {
+    if (driven && !wheel_mode()) {
+      const double d = target_units() - ref_;
+      const double move = std::min(std::abs(d), speed_units_per_s() * dt);
+      ref_ += d >= 0 ? move : -move;
+    }
+    vel_ = stuck_ ? 0.0 : imposed_velocity;
+    pos_ = std::clamp(pos_ + vel_ * dt, 0.0, 1023.0);
+    if (!driven || wheel_mode()) ref_ = pos_;
+    update_present();
+    return;
+  }
   if (!driven) {
     vel_ = stuck_ ? 0.0 : imposed_velocity;
     pos_ = std::clamp(pos_ + vel_ * dt, 0.0, 1023.0);

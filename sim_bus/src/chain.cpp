@@ -123,8 +123,15 @@ void Chain::advance_to(hal::Nanos t) {
       handle_packet(*pkt, tb.t);
     }
   }
-  step_motion(t);
+  // Motion is exact for any step (constant-speed approach), so between packets it is only
+  // brought up to date every kLazyMotion: the load model and alarms are sampled that often,
+  // and a byte-by-byte read costs no motion step. settle() brings it to now for observers.
+  if (t - motion_t_ >= kLazyMotion) step_motion(t);
   now_ = t;
+}
+
+void Chain::settle() {
+  step_motion(now_);
 }
 
 void Chain::step_motion(hal::Nanos t) {

@@ -20,3 +20,12 @@ if(TARGET snake3_dynamixel)
   snake3_add_gtest(test_bus_on_chain SOURCES test_bus_on_chain.cpp
                    LIBS snake3_sim_bus snake3_dynamixel LABELS integration)
 endif()
+if(TARGET snake3_dynamixel)
+  snake3_add_benchmark(bench_virtual_bus SOURCES bench_virtual_bus.cpp
+                       LIBS snake3_sim_bus snake3_dynamixel)
+endif()
+if(TARGET dxl-sim AND TARGET bench_virtual_bus)
+  snake3_add_benchmark(bench_dxl_sim_rtt SOURCES bench_dxl_sim_rtt.cpp LIBS snake3_sim_bus)
+  target_compile_definitions(bench_dxl_sim_rtt PRIVATE DXL_SIM_PATH="$<TARGET_FILE:dxl-sim>")
+  add_dependencies(bench_dxl_sim_rtt dxl-sim)
+endif()

@@ -63,12 +63,16 @@ class Chain {
  public:
   using PacketObserver = std::function<void(const PacketEvent&)>;
   static constexpr hal::Nanos kMaxMotionStep = std::chrono::milliseconds(5);
+  static constexpr hal::Nanos kLazyMotion = std::chrono::milliseconds(1);
 
   explicit Chain(const ChainConfig& cfg);
 
   // Servos, by current ID (IDs change with WRITE(3) and RESET).
   [[nodiscard]] Ax12Servo* find(std::uint8_t id);
-  [[nodiscard]] std::span<Ax12Servo> servos() { return servos_; }
+  [[nodiscard]] std::span<Ax12Servo> servos() {
+    settle();
+    return servos_;
+  }
   [[nodiscard]] std::span<const Ax12Servo> servos() const { return servos_; }
 
   // Every servo powered off and on (EEPROM kept, RAM to power-on values).
@@ -93,6 +97,10 @@ class Chain {
   // Processes every input byte and fault due by t, steps motion and loads to t.
   void advance_to(hal::Nanos t);
   [[nodiscard]] hal::Nanos now() const { return now_; }
+  // Steps motion, loads and alarms exactly to now() (advance_to() may leave them up to
+  // kLazyMotion behind between packets). servos() settles; find() does not (VirtualBus::servo
+  // does).
+  void settle();
   // The earliest time something will happen on its own: a pending input byte, a reply byte
   // reaching the master, a timed fault. None when the chain is idle.
   [[nodiscard]] std::optional<hal::Nanos> next_event() const;

@@ -52,7 +52,11 @@ class VirtualBus {
   [[nodiscard]] SimClock& clock() { return clock_; }
   [[nodiscard]] Chain& chain() { return chain_; }
   // The servo that now has this ID (IDs change with WRITE and RESET); nullptr if none.
-  [[nodiscard]] Ax12Servo* servo(std::uint8_t id) { return chain_.find(id); }
+  // Settled to the clock's time first.
+  [[nodiscard]] Ax12Servo* servo(std::uint8_t id) {
+    chain_.settle();
+    return chain_.find(id);
+  }
   // Not owned; nullptr restores the simple model.
   void set_load_model(LoadModel* m) { chain_.set_load_model(m); }
 
