@@ -9,7 +9,8 @@
 # and has ARMv4T code paths (BX returns, atomics through the kernel helper at 0xffff0fc0).
 #
 # Resumable: each stage leaves a stamp in $SNAKE3_ARMV4T_DIR/build/stamps/<stage>.done holding
-# its duration, and a re-run continues at the first stage without a stamp. Each stage logs to
+# its duration, and a re-run continues at the first stage without a stamp; inside a stage that
+# was cut off, a configured build tree (its .configured marker) is kept and make resumes in it. Each stage logs to
 # $SNAKE3_ARMV4T_DIR/logs/<stage>.log. Every heavy step runs under nice -n 19 / ionice -c3
 # with make -j$JOBS (default 2): the build machines are shared.
 #
@@ -18,7 +19,7 @@
 #   --force STAGE  delete STAGE's stamp and every later one, then build
 set -euo pipefail
 
-readonly STAGES=(sources headers binutils gcc1 uclibc gcc2 verify)
+readonly STAGES=(sources headers binutils gcc1 uclibc gcc2 gcc2libs verify)
 
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=toolchain/armv4t/env.sh
@@ -119,15 +120,28 @@ stage_headers() {
 
 stage_binutils() {
   local b="${BUILD}/binutils"
-  rm -rf "${b}"
-  mkdir -p "${b}"
-  cd "${b}"
-  CFLAGS="${HOST_FLAGS}" CXXFLAGS="${HOST_FLAGS}" "${SRC}/binutils-2.40/configure" \
-    --target="${SNAKE3_ARMV4T_TARGET}" --prefix="${SNAKE3_ARMV4T_PREFIX}" \
-    --with-sysroot="${SNAKE3_ARMV4T_SYSROOT}" --disable-nls --disable-werror --disable-multilib \
-    --disable-gdb --disable-gdbserver --disable-gprofng --disable-sim
+  if fresh_tree "${b}"; then
+    CFLAGS="${HOST_FLAGS}" CXXFLAGS="${HOST_FLAGS}" "${NICE[@]}" "${SRC}/binutils-2.40/configure" \
+      --target="${SNAKE3_ARMV4T_TARGET}" --prefix="${SNAKE3_ARMV4T_PREFIX}" \
+      --with-sysroot="${SNAKE3_ARMV4T_SYSROOT}" --disable-nls --disable-werror \
+      --disable-multilib --disable-gdb --disable-gdbserver --disable-gprofng --disable-sim
+    touch .configured
+  fi
   "${NICE[@]}" make -j"${JOBS}" MAKEINFO=true
   "${NICE[@]}" make install MAKEINFO=true
+}
+
+# fresh_tree DIR: DIR is kept when an earlier run configured it (make then resumes there);
+# otherwise it is made empty. Returns 0 when DIR must be configured.
+fresh_tree() {
+  if [[ -f "$1/.configured" ]]; then
+    echo "resuming in the configured tree $1"
+    cd "$1"
+    return 1
+  fi
+  rm -rf "$1"
+  mkdir -p "$1"
+  cd "$1"
 }
 
 # Blocker 1: the dfsg tarball's tm.texi.in lost its @hook lines, so genhooks fails at install
@@ -137,18 +151,18 @@ gcc_skip_texi() { touch "$1/gcc/s-tm-texi"; }
 stage_gcc1() {
   # A C-only compiler without a C library, enough to build libgcc and uClibc-ng.
   local b="${BUILD}/gcc1"
-  rm -rf "${b}"
-  mkdir -p "${b}"
-  cd "${b}"
-  CFLAGS="${HOST_FLAGS}" CXXFLAGS="${HOST_FLAGS}" \
-    CFLAGS_FOR_TARGET="${TARGET_FLAGS}" CXXFLAGS_FOR_TARGET="${TARGET_FLAGS}" \
-    "${SRC}/gcc-12.2.0/configure" \
-    --target="${SNAKE3_ARMV4T_TARGET}" --prefix="${SNAKE3_ARMV4T_PREFIX}" \
-    --with-sysroot="${SNAKE3_ARMV4T_SYSROOT}" "${ARCH_FLAGS[@]}" \
-    --disable-multilib --without-headers --with-newlib --disable-shared --disable-threads \
-    --enable-languages=c --disable-nls --disable-libssp --disable-libquadmath \
-    --disable-libgomp --disable-libatomic --disable-libsanitizer --disable-decimal-float \
-    --disable-lto --disable-bootstrap --disable-werror
+  if fresh_tree "${b}"; then
+    CFLAGS="${HOST_FLAGS}" CXXFLAGS="${HOST_FLAGS}" \
+      CFLAGS_FOR_TARGET="${TARGET_FLAGS}" CXXFLAGS_FOR_TARGET="${TARGET_FLAGS}" \
+      "${NICE[@]}" "${SRC}/gcc-12.2.0/configure" \
+      --target="${SNAKE3_ARMV4T_TARGET}" --prefix="${SNAKE3_ARMV4T_PREFIX}" \
+      --with-sysroot="${SNAKE3_ARMV4T_SYSROOT}" "${ARCH_FLAGS[@]}" \
+      --disable-multilib --without-headers --with-newlib --disable-shared --disable-threads \
+      --enable-languages=c --disable-nls --disable-libssp --disable-libquadmath \
+      --disable-libgomp --disable-libatomic --disable-libsanitizer --disable-decimal-float \
+      --disable-lto --disable-bootstrap --disable-werror
+    touch .configured
+  fi
   "${NICE[@]}" make -j"${JOBS}" MAKEINFO=true all-gcc
   "${NICE[@]}" make -j"${JOBS}" MAKEINFO=true all-target-libgcc
   gcc_skip_texi "${b}"
@@ -168,6 +182,11 @@ ucfg() {
 
 stage_uclibc() {
   local b="${BUILD}/uclibc"
+  if [[ -f "${b}/.configured" ]]; then
+    cd "${b}"
+    uclibc_make
+    return
+  fi
   rm -rf "${b}"
   cp -a "${SRC}/uClibc-ng-1.0.35" "${b}"
   cd "${b}"
@@ -223,6 +242,11 @@ stage_uclibc() {
     grep -qx "${want}" .config || { echo "uClibc-ng .config lacks ${want}" >&2; return 1; }
   done
   cp .config "${LOGS}/uclibc.config"
+  touch .configured
+  uclibc_make
+}
+
+uclibc_make() {
   "${NICE[@]}" make -j"${JOBS}" ARCH=arm CROSS_COMPILE="${SNAKE3_ARMV4T_TARGET}-" \
     PREFIX="${SNAKE3_ARMV4T_SYSROOT}" all
   "${NICE[@]}" make ARCH=arm CROSS_COMPILE="${SNAKE3_ARMV4T_TARGET}-" \
@@ -230,25 +254,30 @@ stage_uclibc() {
 }
 
 stage_gcc2() {
-  # The final C/C++ compiler with libgcc (shared and static), libstdc++ and libatomic,
-  # against uClibc-ng. No locales in uClibc-ng: the generic C locale model (blocker 3).
+  # The final C/C++ compiler against uClibc-ng (the compiler only; its libraries: gcc2libs).
+  # No locales in uClibc-ng: the generic C locale model (blocker 3).
   local b="${BUILD}/gcc2"
-  rm -rf "${b}"
-  mkdir -p "${b}"
-  cd "${b}"
-  CFLAGS="${HOST_FLAGS}" CXXFLAGS="${HOST_FLAGS}" \
-    CFLAGS_FOR_TARGET="${TARGET_FLAGS}" CXXFLAGS_FOR_TARGET="${TARGET_FLAGS}" \
-    "${SRC}/gcc-12.2.0/configure" \
-    --target="${SNAKE3_ARMV4T_TARGET}" --prefix="${SNAKE3_ARMV4T_PREFIX}" \
-    --with-sysroot="${SNAKE3_ARMV4T_SYSROOT}" "${ARCH_FLAGS[@]}" \
-    --disable-multilib --enable-languages=c,c++ --enable-shared --enable-threads=posix \
-    --enable-tls --enable-__cxa_atexit --enable-clocale=generic --disable-libsanitizer \
-    --disable-libquadmath --disable-libgomp --disable-libssp --disable-nls --disable-lto \
-    --disable-bootstrap --disable-werror
+  if fresh_tree "${b}"; then
+    CFLAGS="${HOST_FLAGS}" CXXFLAGS="${HOST_FLAGS}" \
+      CFLAGS_FOR_TARGET="${TARGET_FLAGS}" CXXFLAGS_FOR_TARGET="${TARGET_FLAGS}" \
+      "${NICE[@]}" "${SRC}/gcc-12.2.0/configure" \
+      --target="${SNAKE3_ARMV4T_TARGET}" --prefix="${SNAKE3_ARMV4T_PREFIX}" \
+      --with-sysroot="${SNAKE3_ARMV4T_SYSROOT}" "${ARCH_FLAGS[@]}" \
+      --disable-multilib --enable-languages=c,c++ --enable-shared --enable-threads=posix \
+      --enable-tls --enable-__cxa_atexit --enable-clocale=generic --disable-libsanitizer \
+      --disable-libquadmath --disable-libgomp --disable-libssp --disable-nls --disable-lto \
+      --disable-bootstrap --disable-werror
+    touch .configured
+  fi
   "${NICE[@]}" make -j"${JOBS}" MAKEINFO=true all-gcc
-  gcc_skip_texi "${b}"
+}
+
+stage_gcc2libs() {
+  # libgcc (shared and static), libstdc++ and libatomic for ARMv4T, then the installation.
+  cd "${BUILD}/gcc2"
   "${NICE[@]}" make -j"${JOBS}" MAKEINFO=true all-target-libgcc
   "${NICE[@]}" make -j"${JOBS}" MAKEINFO=true all-target-libstdc++-v3 all-target-libatomic
+  gcc_skip_texi "${BUILD}/gcc2"
   "${NICE[@]}" make MAKEINFO=true install-gcc install-target-libgcc \
     install-target-libstdc++-v3 install-target-libatomic
 }
