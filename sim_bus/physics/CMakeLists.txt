@@ -18,6 +18,13 @@ target_compile_definitions(snake3_physics INTERFACE SNAKE3_HAVE_PHYSICS=1)
 snake3_target_defaults(snake3_physics)
 
 
+# The backend behind the virtual bus: the world as the chain's LoadModel (needs sim_bus).
+if(TARGET snake3_sim_bus OR EXISTS ${PROJECT_SOURCE_DIR}/sim_bus/src/chain.cpp)
+  add_library(snake3_physics_bus STATIC src/physics_load_model.cpp)
+  target_link_libraries(snake3_physics_bus PUBLIC snake3_physics snake3_sim_bus)
+  snake3_target_defaults(snake3_physics_bus)
+endif()
+
 # The adapter from the YAML configuration (firmware/config/): a separate target so the model
 # itself stays free of yaml-cpp and the config types.
 if(TARGET snake3_config OR EXISTS ${PROJECT_SOURCE_DIR}/firmware/config/gait_params.cpp)

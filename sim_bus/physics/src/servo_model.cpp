@@ -19,6 +19,19 @@ double drive_fraction(const ServoSettings& s, double error_rad) {
   return positive ? duty : -duty;
 }
 
+double demand_fraction(const ServoSettings& s, double error_rad) {
+  if (!s.torque_enabled) return 0.0;
+  const bool positive = error_rad > 0.0;
+  const double margin = positive ? s.margin_pos_rad : s.margin_neg_rad;
+  const double slope = positive ? s.slope_pos_rad : s.slope_neg_rad;
+  const double magnitude = std::fabs(error_rad);
+  if (magnitude <= margin) return 0.0;
+  const double limit = std::clamp(s.torque_limit_fraction, 0.0, 1.0);
+  const double ramp = slope > 0.0 ? (magnitude - margin) / slope : 1.0;
+  const double duty = std::max(ramp, s.punch_fraction) * limit;
+  return positive ? duty : -duty;
+}
+
 double motor_torque(const MotorParams& m, const ServoSettings& s, double duty, double omega_radps) {
   if (!s.torque_enabled) return 0.0;
   return m.stall_torque_nm * duty - m.back_emf_damping() * omega_radps;

@@ -63,6 +63,7 @@ Result<std::unique_ptr<World>, PhysicsError> World::create(const BodyParams& bod
   w->goal_rad_.assign(nj, 0.0);
   w->torque_nm_.assign(nj, 0.0);
   w->duty_.assign(nj, 0.0);
+  w->demand_nm_.assign(nj, 0.0);
   w->peak_nm_.assign(nj, 0.0);
   w->servo_.assign(nj, ServoSettings{});
   mj_forward(w->model_, w->data_);
@@ -113,6 +114,7 @@ void World::apply_servo_law() {
     model_->dof_damping[dof_adr_[k]] =
         world_.gear_damping_nmsprad + (s.torque_enabled ? back_emf : 0.0);
     duty_[k] = duty;
+    demand_nm_[k] = motor_.stall_torque_nm * demand_fraction(s, goal_rad_[k] - angle);
   }
 }
 
@@ -126,6 +128,7 @@ void World::step() {
     const double omega = data_->qvel[dof_adr_[k]];
     const double t = motor_torque(motor_, servo_[k], duty_[k], omega);
     torque_nm_[k] = t;
+    if (servo_[k].torque_enabled) demand_nm_[k] -= motor_.back_emf_damping() * omega;
     peak_nm_[k] = std::max(peak_nm_[k], std::fabs(torque_nm_[k]));
   }
 }
@@ -142,7 +145,8 @@ int World::step_to(double t_s) {
 
 JointState World::joint(int joint) const {
   const auto k = static_cast<std::size_t>(joint);
-  return JointState{data_->qpos[qpos_adr_[k]], data_->qvel[dof_adr_[k]], torque_nm_[k], duty_[k]};
+  return JointState{data_->qpos[qpos_adr_[k]], data_->qvel[dof_adr_[k]], torque_nm_[k], duty_[k],
+                    demand_nm_[k]};
 }
 
 double World::take_peak_torque(int joint) {

@@ -44,6 +44,10 @@ struct ServoSettings {
 // Duty u in [-limit, +limit] the servo commands for a position error (goal - angle), rad.
 [[nodiscard]] double drive_fraction(const ServoSettings& s, double error_rad);
 
+// The duty the controller asks for before the Torque Limit clamps it (= drive_fraction() while
+// not saturated; beyond 1 when the error is more than a compliance slope past the margin).
+[[nodiscard]] double demand_fraction(const ServoSettings& s, double error_rad);
+
 // Torque (N·m) the motor delivers at the joint for duty u and joint speed omega (rad/s).
 // A disabled servo delivers none (free-wheeling: the gearbox's own friction is a joint property
 // of the model, not of the motor).

@@ -28,6 +28,9 @@ struct JointState {
   double speed_radps = 0.0;  // φ̇
   double torque_nm = 0.0;    // what the motor delivers (drive minus back-EMF), + = toward +φ
   double duty = 0.0;         // the servo's commanded duty, [-limit, +limit]
+  // The torque the servo's controller asks for (N·m): = torque_nm unless the duty saturates,
+  // then more than the servo can give. What the AX-12 judges Overload by.
+  double demand_nm = 0.0;
 };
 
 struct Vec3 {
@@ -84,7 +87,7 @@ class World {
   WorldParams world_;
   int joints_ = 0;
   std::vector<int> qpos_adr_, dof_adr_;
-  std::vector<double> goal_rad_, torque_nm_, duty_, peak_nm_;
+  std::vector<double> goal_rad_, torque_nm_, duty_, demand_nm_, peak_nm_;
   std::vector<ServoSettings> servo_;
   bool kinematics_stale_ = true;
 };
