@@ -327,8 +327,16 @@ for s in "${STAGES[@]}"; do
   fi
   echo "[$(date -u +%T)] ${s}: started, log ${LOGS}/${s}.log"
   t0=$(date +%s)
-  if ! ("stage_${s}") >"${LOGS}/${s}.log" 2>&1; then
-    echo "[$(date -u +%T)] ${s}: FAILED after $(($(date +%s) - t0)) s; last lines of the log:"
+  # Not in an `if`: errexit must stay in force inside the stage (bash ignores -e there).
+  set +e
+  (
+    set -e
+    "stage_${s}"
+  ) >"${LOGS}/${s}.log" 2>&1
+  rc=$?
+  set -e
+  if ((rc != 0)); then
+    echo "[$(date -u +%T)] ${s}: FAILED (exit ${rc}) after $(($(date +%s) - t0)) s; log tail:"
     tail -n 25 "${LOGS}/${s}.log"
     exit 1
   fi
