@@ -56,6 +56,8 @@ add_subdirectory(hal)
 add_subdirectory(drivers/dynamixel)
 add_subdirectory(gait)
 add_subdirectory(sim_bus)
+# Optional: the MuJoCo physics behind the virtual bus (issue 7); nothing without libmujoco-dev.
+add_subdirectory(sim_bus/physics)
 add_subdirectory(firmware)
 
 if(SNAKE3_BUILD_TESTS)
@@ -66,3 +68,5 @@ endif()
 # in a cross build, the soft-float cost probe of the per-tick path (docs/soft-float.md).
 include(Snake3Package)
 include(Snake3SoftFloat)
+# Cross builds: tests that start our programs run them through the emulator.
+include(Snake3CrossTests)

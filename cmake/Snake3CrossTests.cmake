@@ -1,0 +1,60 @@
+# Cross builds: tests that start one of our programs as a subprocess (e.g. DXL_SIM_PATH=
+# "$<TARGET_FILE:dxl-sim>" in tests/sim_bus) would exec an ARM binary from inside qemu-arm,
+# which fails without binfmt_misc (there is none on CI's machines). Each such compile
+# definition is pointed instead at a host wrapper, <build>/emulated/<program>, that runs the
+# program under CMAKE_CROSSCOMPILING_EMULATOR. Generic: it finds every NAME="$<TARGET_FILE:exe>"
+# definition of every target, so new tests need no edit here.
+if(NOT CMAKE_CROSSCOMPILING OR NOT CMAKE_CROSSCOMPILING_EMULATOR)
+  return()
+endif()
+
+function(_snake3_all_targets dir out)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(sub IN LISTS subdirs)
+    _snake3_all_targets(${sub} more)
+    list(APPEND targets ${more})
+  endforeach()
+  set(${out} ${targets} PARENT_SCOPE)
+endfunction()
+
+_snake3_all_targets(${PROJECT_SOURCE_DIR} _snake3_targets)
+list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" _snake3_emu)
+set(_snake3_wrapped)
+foreach(t IN LISTS _snake3_targets)
+  get_target_property(type ${t} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY" OR type STREQUAL "UTILITY")
+    continue()
+  endif()
+  get_target_property(defs ${t} COMPILE_DEFINITIONS)
+  if(NOT defs)
+    continue()
+  endif()
+  set(changed FALSE)
+  set(new_defs)
+  foreach(d IN LISTS defs)
+    if(d MATCHES "^([A-Za-z_][A-Za-z0-9_]*)=\"?\\$<TARGET_FILE:([A-Za-z0-9_.+-]+)>\"?$")
+      set(name ${CMAKE_MATCH_1})
+      set(exe ${CMAKE_MATCH_2})
+      get_target_property(exe_type ${exe} TYPE)
+      if(exe_type STREQUAL "EXECUTABLE")
+        set(wrapper ${CMAKE_BINARY_DIR}/emulated/${exe})
+        if(NOT exe IN_LIST _snake3_wrapped)
+          file(GENERATE OUTPUT ${wrapper}
+               CONTENT "#!/bin/sh\n# ${exe} under the cross build's emulator (cmake/Snake3CrossTests.cmake)\nexec \"${_snake3_emu}\" \"$<TARGET_FILE:${exe}>\" \"$@\"\n"
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                                WORLD_READ WORLD_EXECUTE)
+          list(APPEND _snake3_wrapped ${exe})
+        endif()
+        list(APPEND new_defs "${name}=\"${wrapper}\"")
+        set(changed TRUE)
+        continue()
+      endif()
+    endif()
+    list(APPEND new_defs "${d}")
+  endforeach()
+  if(changed)
+    set_target_properties(${t} PROPERTIES COMPILE_DEFINITIONS "${new_defs}")
+    message(STATUS "cross: ${t} runs ${_snake3_wrapped} through the emulator")
+  endif()
+endforeach()
