@@ -1,0 +1,181 @@
+#!/usr/bin/env bash
+# The project's dependencies for the ARMv4T toolchain, installed into its sysroot (usr/),
+# from what Debian 12's archive serves (apt-get download of the binary packages):
+#   eigen    libeigen3-dev: headers and CMake package, as shipped (header-only library)
+#   fmt      libfmt-dev's headers, used header-only (FMT_HEADER_ONLY): its full implementation
+#            is in fmt/format-inl.h. Debian's CMake package names the amd64 libfmt.so, so the
+#            sysroot gets a small fmt-config.cmake of ours with fmt::fmt = fmt::fmt-header-only.
+#   spdlog   libspdlog-dev's headers (the -inl.h implementation files included), header-only
+#            with the external fmt above (SPDLOG_HEADER_ONLY + SPDLOG_FMT_EXTERNAL); likewise
+#            with a spdlog-config.cmake of ours.
+#   gtest    googletest's full source (/usr/src/googletest of the googletest package), built
+#            static with the ARMv4T compiler (gtest, gtest_main, gmock, gmock_main).
+#   yaml-cpp Debian ships no yaml-cpp source (libyaml-cpp-dev holds headers and the .so only,
+#            and source packages are not reachable): the project's own replacement,
+#            toolchain/armv4t/yaml-cpp-lite, installed as the CMake package yaml-cpp (target
+#            yaml-cpp), its tests run under qemu-arm -cpu ti925t (see docs/armv4t.md).
+#   libserial: none; the ARMv4T build uses hal/src/posix (SNAKE3_SERIAL_BACKEND=posix).
+# Stamps and logs as in build-toolchain.sh (stamps/deps-<name>.done, logs/deps-<name>.log).
+#   toolchain/armv4t/build-deps.sh [--force NAME]
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+# shellcheck source=toolchain/armv4t/env.sh
+source "${here}/env.sh"
+readonly DEPS=(eigen fmt spdlog gtest yaml-cpp)
+JOBS="${JOBS:-2}"
+BUILD="${SNAKE3_ARMV4T_DIR}/build"
+STAMPS="${BUILD}/stamps"
+LOGS="${SNAKE3_ARMV4T_DIR}/logs"
+DEBS="${BUILD}/debs"
+NICE=(nice -n 19 ionice -c3)
+SYSROOT="${SNAKE3_ARMV4T_SYSROOT}"
+export PATH="${SNAKE3_ARMV4T_PREFIX}/bin:/usr/sbin:/usr/bin:/sbin:/bin"
+
+if [[ ! -f "${SNAKE3_ARMV4T_STAMP}" ]]; then
+  echo "build-deps: the ARMv4T toolchain is not complete (no ${SNAKE3_ARMV4T_STAMP});" \
+    "run toolchain/armv4t/build-toolchain.sh first" >&2
+  exit 1
+fi
+if [[ "${1:-}" == "--force" ]]; then
+  rm -f "${STAMPS}/deps-${2:?--force needs a name}.done"
+fi
+mkdir -p "${DEBS}" "${LOGS}" "${STAMPS}"
+exec 9>"${BUILD}/.lock-deps"
+flock -n 9 || { echo "another build-deps.sh is running" >&2; exit 1; }
+
+# unpack PACKAGE -> prints the folder its .deb was extracted to
+unpack() {
+  local pkg="$1" d="${DEBS}/$1"
+  rm -rf "${d}"
+  mkdir -p "${d}"
+  (cd "${d}" && apt-get download "${pkg}" >/dev/null)
+  dpkg-deb -x "${d}"/"${pkg}"_*.deb "${d}/x"
+  echo "${d}/x"
+}
+
+# version_file NAME VERSION: a CMake package version file (SameMajorVersion).
+version_file() {
+  cat >"${SYSROOT}/usr/lib/cmake/$1/$1-config-version.cmake" <<VEOF
+set(PACKAGE_VERSION "$2")
+string(REGEX MATCH "^[0-9]+" _major "\${PACKAGE_VERSION}")
+if(PACKAGE_FIND_VERSION VERSION_GREATER PACKAGE_VERSION)
+  set(PACKAGE_VERSION_COMPATIBLE FALSE)
+elseif(PACKAGE_FIND_VERSION AND NOT PACKAGE_FIND_VERSION_MAJOR STREQUAL _major)
+  set(PACKAGE_VERSION_COMPATIBLE FALSE)
+else()
+  set(PACKAGE_VERSION_COMPATIBLE TRUE)
+  if(PACKAGE_FIND_VERSION STREQUAL PACKAGE_VERSION)
+    set(PACKAGE_VERSION_EXACT TRUE)
+  endif()
+endif()
+VEOF
+}
+
+dep_eigen() {
+  local x
+  x="$(unpack libeigen3-dev)"
+  mkdir -p "${SYSROOT}/usr/include" "${SYSROOT}/usr/share"
+  rm -rf "${SYSROOT}/usr/include/eigen3" "${SYSROOT}/usr/share/eigen3"
+  cp -a "${x}/usr/include/eigen3" "${SYSROOT}/usr/include/"
+  cp -a "${x}/usr/share/eigen3" "${SYSROOT}/usr/share/"
+  ls "${SYSROOT}/usr/share/eigen3/cmake"
+}
+
+dep_fmt() {
+  local x ver
+  x="$(unpack libfmt-dev)"
+  ver="$(dpkg-deb -f "${DEBS}"/libfmt-dev/libfmt-dev_*.deb Version | sed 's/[+-].*//')"
+  rm -rf "${SYSROOT}/usr/include/fmt"
+  cp -a "${x}/usr/include/fmt" "${SYSROOT}/usr/include/"
+  mkdir -p "${SYSROOT}/usr/lib/cmake/fmt"
+  cat >"${SYSROOT}/usr/lib/cmake/fmt/fmt-config.cmake" <<'CEOF'
+# fmt from Debian's libfmt-dev headers, header-only (the ARMv4T sysroot has no libfmt.a).
+get_filename_component(_fmt_root "${CMAKE_CURRENT_LIST_DIR}/../../.." ABSOLUTE)
+if(NOT TARGET fmt::fmt-header-only)
+  add_library(fmt::fmt-header-only INTERFACE IMPORTED)
+  set_target_properties(fmt::fmt-header-only PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${_fmt_root}/include"
+    INTERFACE_COMPILE_DEFINITIONS "FMT_HEADER_ONLY=1")
+  add_library(fmt::fmt INTERFACE IMPORTED)
+  set_target_properties(fmt::fmt PROPERTIES INTERFACE_LINK_LIBRARIES fmt::fmt-header-only)
+endif()
+CEOF
+  version_file fmt "${ver}"
+  echo "fmt ${ver} header-only"
+}
+
+dep_spdlog() {
+  local x ver
+  x="$(unpack libspdlog-dev)"
+  ver="$(dpkg-deb -f "${DEBS}"/libspdlog-dev/libspdlog-dev_*.deb Version | sed 's/[+-].*//;s/^[0-9]*://')"
+  rm -rf "${SYSROOT}/usr/include/spdlog"
+  cp -a "${x}/usr/include/spdlog" "${SYSROOT}/usr/include/"
+  mkdir -p "${SYSROOT}/usr/lib/cmake/spdlog"
+  cat >"${SYSROOT}/usr/lib/cmake/spdlog/spdlog-config.cmake" <<'CEOF'
+# spdlog from Debian's libspdlog-dev headers, header-only, with the external header-only fmt.
+include(CMakeFindDependencyMacro)
+find_dependency(fmt CONFIG)
+find_dependency(Threads)
+get_filename_component(_spdlog_root "${CMAKE_CURRENT_LIST_DIR}/../../.." ABSOLUTE)
+if(NOT TARGET spdlog::spdlog_header_only)
+  add_library(spdlog::spdlog_header_only INTERFACE IMPORTED)
+  set_target_properties(spdlog::spdlog_header_only PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${_spdlog_root}/include"
+    INTERFACE_COMPILE_DEFINITIONS "SPDLOG_HEADER_ONLY;SPDLOG_FMT_EXTERNAL"
+    INTERFACE_LINK_LIBRARIES "fmt::fmt-header-only;Threads::Threads")
+  add_library(spdlog::spdlog INTERFACE IMPORTED)
+  set_target_properties(spdlog::spdlog PROPERTIES INTERFACE_LINK_LIBRARIES spdlog::spdlog_header_only)
+endif()
+CEOF
+  version_file spdlog "${ver}"
+  echo "spdlog ${ver} header-only"
+}
+
+dep_gtest() {
+  local x b="${BUILD}/deps-gtest"
+  x="$(unpack googletest)"
+  rm -rf "${b}"
+  cmake -S "${x}/usr/src/googletest" -B "${b}" -G Ninja \
+    --toolchain "${here}/armv4t.cmake" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_INSTALL_PREFIX="${SYSROOT}/usr" -DBUILD_GMOCK=ON -DBUILD_SHARED_LIBS=OFF \
+    -Dgtest_disable_pthreads=OFF
+  "${NICE[@]}" cmake --build "${b}" -j "${JOBS}"
+  cmake --install "${b}"
+  ls "${SYSROOT}/usr/lib"/libg*
+}
+
+dep_yaml-cpp() {
+  # snake3's own yaml-cpp-lite (toolchain/armv4t/yaml-cpp-lite): the yaml-cpp API the project
+  # uses, with yaml-cpp 0.7's semantics; its tests run here under qemu-arm -cpu ti925t.
+  local b="${BUILD}/deps-yaml-cpp"
+  rm -rf "${b}"
+  cmake -S "${here}/yaml-cpp-lite" -B "${b}" -G Ninja --toolchain "${here}/armv4t.cmake" \
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="${SYSROOT}/usr" -DYAML_LITE_TESTS=ON
+  "${NICE[@]}" cmake --build "${b}" -j "${JOBS}"
+  QEMU_CPU=ti925t ctest --test-dir "${b}" --output-on-failure
+  cmake --install "${b}"
+}
+
+for d in "${DEPS[@]}"; do
+  if [[ -f "${STAMPS}/deps-${d}.done" ]]; then
+    echo "[$(date -u +%T)] deps ${d}: done earlier, skipped"
+    continue
+  fi
+  echo "[$(date -u +%T)] deps ${d}: started, log ${LOGS}/deps-${d}.log"
+  t0=$(date +%s)
+  # Not in an `if`: errexit must stay in force inside the step (bash ignores -e there).
+  set +e
+  (
+    set -e
+    "dep_${d}"
+  ) >"${LOGS}/deps-${d}.log" 2>&1
+  rc=$?
+  set -e
+  if ((rc != 0)); then
+    echo "[$(date -u +%T)] deps ${d}: FAILED (exit ${rc}) after $(($(date +%s) - t0)) s:"
+    tail -n 20 "${LOGS}/deps-${d}.log"
+    exit 1
+  fi
+  echo $(($(date +%s) - t0)) >"${STAMPS}/deps-${d}.done"
+  echo "[$(date -u +%T)] deps ${d}: done in $(cat "${STAMPS}/deps-${d}.done") s"
+done
