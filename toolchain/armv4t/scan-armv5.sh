@@ -12,12 +12,14 @@ export SNAKE3_CROSS_PREFIX="${SNAKE3_CROSS_PREFIX:-${SNAKE3_ARMV4T_PREFIX}/bin/$
 (($#)) || { echo "usage: $0 ELF..." >&2; exit 2; }
 failed=0
 for f in "$@"; do
-  out="$("${here}/../check-armv4t.sh" --report "$f")"
+  # --report ends in `head -60` under pipefail: a long list exits 141 (SIGPIPE) with its first
+  # 60 lines printed, so its status is not used; a file it could not read has no v4T tag below.
+  out="$("${here}/../check-armv4t.sh" --report "$f" || true)"
   tag="$(sed -n '1s/.*(Tag_CPU_arch \(.*\))$/\1/p' <<<"$out")"
   hits="$(grep -c '^  ' <<<"$out" || true)"
   insns="$("${SNAKE3_CROSS_PREFIX}objdump" -d --no-show-raw-insn "$f" | grep -c $'^ *[0-9a-f]\+:\t' || true)"
   if [[ "$hits" != 0 || "$tag" != v4T ]]; then
-    echo "scan-armv5: FAIL $f: Tag_CPU_arch ${tag:-none}, ARMv5+/VFP code in ${hits} functions:"
+    echo "scan-armv5: FAIL $f: Tag_CPU_arch ${tag:-none}, ARMv5+/VFP code in ${hits} functions (the list stops at 60):"
     sed -n '2,$p' <<<"$out"
     failed=1
   else
