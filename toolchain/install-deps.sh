@@ -12,6 +12,7 @@ packages=(
   libyaml-cpp-dev    # configuration files and dxl-sim chain descriptions
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev      # snake3 plan --plot: PNG plots with anti-aliased text
+  libmujoco-dev libqhull-dev   # optional: sim.backend physics (issue 7); MuJoCo's CMake package needs qhull
   clang-14 libfuzzer-14-dev libclang-rt-14-dev   # the status-parser fuzzer
   clang-format clang-tidy
 )
