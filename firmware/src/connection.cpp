@@ -7,6 +7,10 @@
 #include "snake3/hal/linux_direction_pin.hpp"
 #include "snake3/hal/linux_serial_port.hpp"
 #include "snake3/sim/virtual_bus.hpp"
+#if defined(SNAKE3_HAVE_PHYSICS)
+#include "snake3/physics/from_config.hpp"
+#include "snake3/physics/physics_load_model.hpp"
+#endif
 
 namespace snake3::app {
 namespace {
@@ -104,7 +108,37 @@ std::unique_ptr<Connection> Connection::from_flags(const ParsedFlags& f, const c
       chain.echo = cfg.bus.echo;
     }
     chain.bus_baud = c->baud_;
+    const bool physics = cfg.sim.backend == config::SimBackend::kPhysics;
+    // With physics the horns are moved by the MuJoCo body, not by the servo's kinematics.
+    if (physics) chain.servo_options.external_motion = true;
     c->sim_ = std::make_unique<sim::VirtualBus>(chain);
+    if (physics) {
+#if defined(SNAKE3_HAVE_PHYSICS)
+      auto in = sim::physics::from_config(cfg);
+      if (!in) {
+        error = in.error().describe();
+        return nullptr;
+      }
+      std::vector<sim::physics::JointServo> servos;
+      for (const auto& s : cfg.servos) {
+        servos.push_back({static_cast<std::uint8_t>(s.id), s.offset, s.direction});
+      }
+      auto m = sim::physics::PhysicsLoadModel::create(in.value().body, in.value().world,
+                                                      in.value().motor, servos, c->sim_->chain());
+      if (!m) {
+        error = fmt::format("sim.backend: physics: {}", m.error().message);
+        return nullptr;
+      }
+      c->physics_ = m.value().get();
+      c->load_model_ = std::move(m).value();
+      c->sim_->set_load_model(c->load_model_.get());
+#else
+      error =
+          "sim.backend: physics: this snake3 was built without MuJoCo (install libmujoco-dev "
+          "libqhull-dev and reconfigure)";
+      return nullptr;
+#endif
+    }
     c->port_ = &c->sim_->port();
     if (f.has("realtime")) {
       c->own_clock_ = std::make_unique<PacedClock>(c->sim_->clock());

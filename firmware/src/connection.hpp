@@ -17,7 +17,11 @@
 
 namespace snake3::sim {
 class VirtualBus;
+class LoadModel;
+namespace physics {
+class PhysicsLoadModel;
 }
+}  // namespace snake3::sim
 
 namespace snake3::app {
 
@@ -38,6 +42,8 @@ class Connection {
   [[nodiscard]] std::uint32_t baud() const { return baud_; }
   [[nodiscard]] bool simulated() const { return sim_ != nullptr; }
   [[nodiscard]] sim::VirtualBus* virtual_bus() { return sim_.get(); }
+  // The MuJoCo body behind the virtual bus (sim.backend: physics, issue 7); nullptr otherwise.
+  [[nodiscard]] sim::physics::PhysicsLoadModel* physics() { return physics_; }
   // Opens the port at baud() (for commands other than run, which opens it itself).
   hal::SerialStatus open();
   // A bus master on this connection with the configuration's bus options.
@@ -50,6 +56,9 @@ class Connection {
 
  private:
   Connection() = default;
+  // Declared before sim_: the chain holds a pointer to it, so it must be destroyed after.
+  std::unique_ptr<sim::LoadModel> load_model_;
+  sim::physics::PhysicsLoadModel* physics_ = nullptr;
   std::unique_ptr<sim::VirtualBus> sim_;
   std::unique_ptr<hal::SerialPort> tty_;
   std::unique_ptr<hal::Clock> own_clock_;

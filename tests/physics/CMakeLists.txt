@@ -22,3 +22,7 @@ if(TARGET snake3_physics_bus AND TARGET snake3_gait AND TARGET snake3_dynamixel)
   snake3_add_gtest(test_physics_bus SOURCES test_physics_bus.cpp
     LIBS snake3_physics_bus snake3_gait snake3_dynamixel LABELS integration)
 endif()
+if(TARGET snake3_physics_bus AND TARGET snake3_gait AND TARGET snake3_dynamixel)
+  snake3_add_benchmark(bench_physics SOURCES bench_physics.cpp
+    LIBS snake3_physics_bus snake3_gait snake3_dynamixel)
+endif()

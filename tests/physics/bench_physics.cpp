@@ -1,0 +1,98 @@
+// Speed of the physics backend: simulated seconds per wall second (Google Benchmark counters
+// "sim_s_per_s"), for the 9-link FUM Snake-3 (a) physics alone, goals from the trajectory at
+// 100 Hz, and (b) behind the virtual bus with the project's driver in the loop (a SYNC_WRITE of
+// eight goals and eight 6-byte READs every 10 ms tick, as the firmware's full feedback does).
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <cmath>
+
+#include "snake3/dxl/bus.hpp"
+#include "snake3/gait/trajectory.hpp"
+#include "snake3/hal/direction_pin.hpp"
+#include "snake3/physics/physics_load_model.hpp"
+#include "snake3/physics/world.hpp"
+#include "snake3/sim/virtual_bus.hpp"
+
+namespace {
+
+using namespace snake3;
+using namespace snake3::sim::physics;
+
+constexpr double kL = 0.0744444444, kM = 0.155555556;
+
+gait::GaitParams fum_gait() {
+  gait::GaitParams g;
+  g.alpha_rad = 0.5236;
+  g.kn = 2.0;
+  g.duration_s = 0.0;
+  g.wave_speed_mps = 0.05;
+  return g;
+}
+
+void BM_PhysicsAlone(benchmark::State& state) {
+  const gait::Trajectory traj(gait::RobotParams::uniform_rods(9, kL, kM), fum_gait());
+  gait::JointSample js;
+  double simulated = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto w = World::create(uniform_body(9, kL, kM), WorldParams{});
+    state.ResumeTiming();
+    for (int k = 1; k <= 500; ++k) {  // 5 s of crawling
+      traj.sample(k * 0.01, js);
+      for (int j = 0; j < 8; ++j) w.value()->set_goal(j, js.phi_rad[static_cast<std::size_t>(j)]);
+      w.value()->step_to(k * 0.01);
+    }
+    simulated += 5.0;
+  }
+  state.counters["sim_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PhysicsAlone)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_PhysicsBehindTheBus(benchmark::State& state) {
+  const gait::Trajectory traj(gait::RobotParams::uniform_rods(9, kL, kM), fum_gait());
+  gait::JointSample js;
+  double simulated = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    sim::ChainConfig cfg = sim::ChainConfig::with_ids({1, 2, 3, 4, 5, 6, 7, 8});
+    cfg.servo_options.external_motion = true;
+    sim::VirtualBus vb(cfg);
+    std::vector<JointServo> servos;
+    for (int id = 1; id <= 8; ++id) servos.push_back({static_cast<std::uint8_t>(id), 0, 1});
+    auto m = PhysicsLoadModel::create(uniform_body(9, kL, kM), WorldParams{}, MotorParams{}, servos,
+                                      vb.chain());
+    vb.set_load_model(m.value().get());
+    (void)vb.port().open("sim:", 1'000'000);
+    hal::NoDirectionPin pin;
+    dxl::Bus bus(vb.port(), vb.clock(), pin);
+    const std::array<std::uint8_t, 1> on{1};
+    for (std::uint8_t id = 1; id <= 8; ++id) (void)bus.write(id, 24, on);
+    state.ResumeTiming();
+    std::array<std::array<std::uint8_t, 2>, 8> data{};
+    std::array<dxl::SyncEntry, 8> entries{};
+    hal::Nanos t = vb.clock().now();
+    for (int k = 0; k < 500; ++k) {
+      traj.sample(k * 0.01, js);
+      for (std::size_t j = 0; j < 8; ++j) {
+        const auto u =
+            static_cast<std::uint16_t>(std::lround(512.0 + js.phi_rad[j] / sim::kRadPerUnit));
+        data[j] = {static_cast<std::uint8_t>(u & 0xFF), static_cast<std::uint8_t>(u >> 8)};
+        entries[j] = {static_cast<std::uint8_t>(j + 1), data[j]};
+      }
+      (void)bus.sync_write(30, 2, entries);
+      for (std::uint8_t id = 1; id <= 8; ++id) {
+        std::array<std::uint8_t, 6> present{};
+        (void)bus.read(id, 36, present);
+      }
+      t += std::chrono::milliseconds(10);
+      vb.clock().sleep_until(t);
+    }
+    simulated += 5.0;
+    vb.set_load_model(nullptr);
+  }
+  state.counters["sim_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PhysicsBehindTheBus)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
