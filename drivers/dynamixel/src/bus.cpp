@@ -110,6 +110,7 @@ BusResult Bus::refuse() {
 
 BusResult Bus::port_failure(hal::SerialError e) {
   last_port_error_ = e;
+  ++stats_.port_errors;
   return fail(BusError::kPort);
 }
 
@@ -238,6 +239,7 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     if (!p || id > kMaxId) continue;
     // One attempt: an absent ID is the normal case of a scan, not a fault to retry.
     const auto r = transact(*p, {}, false);
+    if (!r && r.error() == BusError::kPort) break;  // the port is gone: nothing more to find
     if (!r) continue;
     ScanHit hit{id, 0, 0, port_.baud(), r->error};
     std::array<std::uint8_t, 3> table{};  // Model Number (0, 2 bytes) + Firmware Version (2)

@@ -80,6 +80,7 @@ struct BusStats {
   std::uint64_t collisions = 0;
   std::uint64_t retries = 0;
   std::uint64_t refused = 0;
+  std::uint64_t port_errors = 0;  // see Bus::last_port_error()
 };
 
 struct ScanHit {
