@@ -34,6 +34,11 @@
 #include <string_view>
 #include <vector>
 
+#if defined(SNAKE3_HAVE_PHYSICS)
+#include "config/config.hpp"
+#include "snake3/physics/from_config.hpp"
+#include "snake3/physics/physics_load_model.hpp"
+#endif
 #include "snake3/sim/chain.hpp"
 #include "snake3/sim/chain_config.hpp"
 
@@ -55,6 +60,7 @@ constexpr const char* kUsage =
     "  --master-baud BPS   the rate the master uses (default: the servos' rate); servos more\n"
     "                      than 3 % off it hear nothing\n"
     "  --config FILE       chain description (YAML); flags given as well override it\n"
+    "  --physics ROBOT     the horns move a MuJoCo body built from this snake3 config (issue 7)\n"
     "  --link PATH         make a symlink PATH -> the slave pty (removed at exit)\n"
     "  --echo              send every received byte back first (TX/RX-tied wiring)\n"
     "  --wire-timing       hold each reply for its return delay and wire time\n"
@@ -111,7 +117,7 @@ Nanos mono_now() {
 }
 
 struct Options {
-  std::optional<std::string> config, link, log;
+  std::optional<std::string> config, link, log, physics;
   std::optional<std::vector<int>> ids;
   std::optional<std::uint8_t> baud_reg;
   std::optional<std::uint32_t> master_baud;
@@ -154,6 +160,8 @@ std::string parse_args(int argc, char** argv, Options& o) {
     const std::string bad = std::string("bad value for ") + std::string(a) + ": " + std::string(x);
     if (a == "--config") {
       o.config = std::string(x);
+    } else if (a == "--physics") {
+      o.physics = std::string(x);
     } else if (a == "--link") {
       o.link = std::string(x);
     } else if (a == "--log") {
@@ -342,7 +350,47 @@ int main(int argc, char** argv) {
   std::printf("%s\n", slave_path.c_str());
   std::fflush(stdout);
 
+  // --physics: the MuJoCo body behind the chain (sim_bus/physics, docs/physics.md).
+#if defined(SNAKE3_HAVE_PHYSICS)
+  std::optional<sim::physics::PhysicsInputs> physics_in;
+  std::vector<sim::physics::JointServo> physics_servos;
+  if (opt.physics) {
+    auto robot = snake3::config::load_config(*opt.physics);
+    if (!robot) {
+      std::fprintf(stderr, "dxl-sim: --physics: %s\n", robot.error().describe().c_str());
+      return 2;
+    }
+    auto in = sim::physics::from_config(robot.value());
+    if (!in) {
+      std::fprintf(stderr, "dxl-sim: --physics: %s\n", in.error().describe().c_str());
+      return 2;
+    }
+    physics_in = std::move(in).value();
+    for (const auto& s : robot.value().servos) {
+      physics_servos.push_back({static_cast<std::uint8_t>(s.id), s.offset, s.direction});
+    }
+    cfg.servo_options.external_motion = true;
+  }
+#else
+  if (opt.physics) {
+    std::fprintf(stderr, "dxl-sim: --physics: built without MuJoCo (install libmujoco-dev)\n");
+    return 2;
+  }
+#endif
   sim::Chain chain(cfg);
+#if defined(SNAKE3_HAVE_PHYSICS)
+  std::unique_ptr<sim::physics::PhysicsLoadModel> physics;
+  if (physics_in) {
+    auto m = sim::physics::PhysicsLoadModel::create(physics_in->body, physics_in->world,
+                                                    physics_in->motor, physics_servos, chain);
+    if (!m) {
+      std::fprintf(stderr, "dxl-sim: --physics: %s\n", m.error().message.c_str());
+      return 2;
+    }
+    physics = std::move(m).value();
+    chain.set_load_model(physics.get());
+  }
+#endif
   if (log) {
     chain.set_packet_observer([&log](const sim::PacketEvent& e) {
       const double t = static_cast<double>(e.t.count()) * 1e-9;

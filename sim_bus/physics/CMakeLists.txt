@@ -33,6 +33,11 @@ if(TARGET snake3_config OR EXISTS ${PROJECT_SOURCE_DIR}/firmware/config/gait_par
   snake3_target_defaults(snake3_physics_config)
 endif()
 
+# dxl-sim --physics (the daemon is sim_bus's; only this adds MuJoCo to it).
+if(TARGET dxl-sim AND TARGET snake3_physics_bus AND TARGET snake3_physics_config)
+  target_link_libraries(dxl-sim PRIVATE snake3_physics_bus snake3_physics_config)
+endif()
+
 # The comparison tool (tools/physics/) lives outside this folder but exists only with it.
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/physics/CMakeLists.txt)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tools/physics ${PROJECT_BINARY_DIR}/tools/physics)
