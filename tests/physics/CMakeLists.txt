@@ -1,12 +1,6 @@
 # tests/physics/: the MuJoCo model and the AX-12 law behind the physics backend (issue 7).
 # Only when snake3_physics exists (libmujoco-dev installed).
 if(NOT TARGET snake3_physics)
-  # The library normally comes in from the top level; keep the tests usable if it has not yet.
-  if(EXISTS ${PROJECT_SOURCE_DIR}/sim_bus/physics/CMakeLists.txt)
-    add_subdirectory(${PROJECT_SOURCE_DIR}/sim_bus/physics ${PROJECT_BINARY_DIR}/sim_bus/physics)
-  endif()
-endif()
-if(NOT TARGET snake3_physics)
   return()
 endif()
 
