@@ -193,11 +193,25 @@ void find_fix(Violation& v, const RobotParams& r, const GaitParams& g, const Con
               (paper ? " m/s^2)" : " m/s)");
     }
   }
+  // Continuous profile: a joint-speed or torque peak during a ramp is driven by the envelope's
+  // rate (alpha A' g), which a slower wave does not reduce but a longer ramp does.
+  std::string r_fix;
+  if (g.profile == Profile::kContinuous && kind != Violation::Kind::kJointRange &&
+      kind != Violation::Kind::kStability) {
+    const double max_ramp = g.duration_s > 0 ? 0.5 * g.duration_s : 20 * g.ramp_s;
+    // Bisect on 1 / ramp so that "smaller is better" holds as for the other parameters.
+    const auto inv = bisect(r, g, c, l, rate_hz, 1.0 / max_ramp, 1.0 / g.ramp_s,
+                            [](GaitParams& t, double x) { t.ramp_s = 1.0 / x; });
+    if (inv && 1.0 / *inv > g.ramp_s * 1.0001) {
+      v.fix_ramp_s = std::ceil(1000.0 / *inv) / 1000;
+      r_fix = "lengthen gait.ramp above " + fmt("%.3f", v.fix_ramp_s) + " s";
+    }
+  }
   std::string fix;
   if (kind == Violation::Kind::kStability && g.kn < 2) {
     fix = "raise gait.kn to 2 (at least two supports under the CoM, section 6.2)";
   }
-  for (const std::string* part : std::array<const std::string*, 2>{&a_fix, &s_fix}) {
+  for (const std::string* part : std::array<const std::string*, 3>{&a_fix, &s_fix, &r_fix}) {
     if (part->empty()) continue;
     fix += fix.empty() ? *part : " or " + *part;
   }
@@ -206,7 +220,7 @@ void find_fix(Violation& v, const RobotParams& r, const GaitParams& g, const Con
               ? "no smaller gait.alpha or slower wave fixes it: raise limits.max_torque_nm or "
                 "lighten the links"
               : "no smaller gait.alpha or slower wave fixes it";
-  } else if (kind == Violation::Kind::kJointTorque && s_fix.empty()) {
+  } else if (kind == Violation::Kind::kJointTorque && s_fix.empty() && r_fix.empty()) {
     fix += " (slowing the wave does not help: the load is mostly gravity)";
   }
   v.fix = fix;

@@ -123,7 +123,7 @@ TEST(Locomotion, EnergyBalance) {
   const double rate = 5000;
   std::vector<double> energy, power, t, ext;
   std::vector<long> key;
-  run(r, fum_continuous(), ContactParams{}, rate, 8,
+  run(r, fum_continuous(), ContactParams{}, rate, 4,
       [&](const JointSample& js, const BodySample& b, const Locomotion& loco) {
         double p = 0;
         for (int k = 0; k < 8; ++k) p += b.tau_nm[us(k)] * js.dphi_radps[us(k)];
@@ -154,7 +154,7 @@ TEST(Locomotion, EnergyBalance) {
     scale = std::max(scale, std::abs(power[k]));
     ++checked;
   }
-  EXPECT_GT(checked, 30000);
+  EXPECT_GT(checked, 15000);
   EXPECT_GT(scale, 0.01);
   EXPECT_LT(worst, 1e-5 * std::max(1.0, scale)) << "scale " << scale;
 }

@@ -154,6 +154,24 @@ TEST(Plan, SpeedRefusalSuggestsASlowerWaveThatPasses) {
   EXPECT_TRUE(first_violation(fum(), g, ContactParams{}, l, kRate).has_value());
 }
 
+// A joint-speed peak in the start ramp (driven by the envelope's rate) is fixed by a longer
+// ramp; the suggested ramp passes.
+TEST(Plan, RampSpeedRefusalSuggestsALongerRamp) {
+  Limits l;
+  l.max_joint_speed_dps = 38;
+  l.max_torque_nm = 10;
+  GaitParams g = fum_gait();
+  g.wave_speed_mps = 0.02;  // cruise: about 16.6 deg/s, well inside
+  g.ramp_s = 0.5;           // the ramp alone drives the joints faster than 38 deg/s
+  const PlanResult r = plan(fum(), g, ContactParams{}, l, kRate);
+  ASSERT_TRUE(r.violation.has_value());
+  EXPECT_EQ(r.violation->kind, Violation::Kind::kJointSpeed);
+  ASSERT_GT(r.violation->fix_ramp_s, 0.5) << r.violation->describe();
+  EXPECT_NE(r.violation->describe().find("lengthen gait.ramp above"), std::string::npos);
+  g.ramp_s = r.violation->fix_ramp_s;
+  EXPECT_FALSE(first_violation(fum(), g, ContactParams{}, l, kRate).has_value());
+}
+
 TEST(Plan, RangeRefusalFixIsAlphaOnly) {
   Limits l;
   l.joint_range_deg = 60;  // +-30 deg; the gait bends 38.6 deg

@@ -40,6 +40,7 @@ struct Violation {
   double fix_alpha_rad = 0;
   double fix_wave = 0;
   std::string fix_wave_key;
+  double fix_ramp_s = 0;  // continuous profile: the shortest gait.ramp that passes
 
   // "joint 4 needs 1.71 N·m at t = 3.20 s > 1.50 N·m; reduce gait.alpha below 0.41 rad or slow
   // the wave (gait.wave_speed below 0.031 m/s)"
