@@ -52,30 +52,6 @@ int usage_error(const std::string& message) {
   return kExitUsage;
 }
 
-PlanTable table_from_plan(const gait::Plan& plan) {
-  PlanTable t;
-  const std::size_t n = plan.size();
-  const int joints = plan.joints();
-  t.resize(joints, n);
-  for (std::size_t k = 0; k < n; ++k) {
-    t.t_s[k] = plan.t(k);
-    t.s_m[k] = plan.s(k);
-    t.theta1_rad[k] = plan.theta1(k);
-    t.xb_m[k] = plan.x_b(k);
-    t.zb_m[k] = plan.z_b(k);
-    t.com_x_m[k] = plan.com_x(k);
-    t.com_z_m[k] = plan.com_z(k);
-    for (int j = 0; j < joints; ++j) {
-      const auto u = static_cast<std::size_t>(j);
-      t.phi_rad[u][k] = plan.phi(k, j);
-      t.dphi_radps[u][k] = plan.dphi(k, j);
-      t.ddphi_radps2[u][k] = plan.ddphi(k, j);
-      t.tau_nm[u][k] = plan.tau(k, j);
-    }
-  }
-  return t;
-}
-
 int run_plan(Args args) {
   const auto parsed = parse_flags(args, flag_specs());
   if (parsed.help) {

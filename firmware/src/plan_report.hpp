@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "snake3/gait/plan.hpp"
 #include "snake3/hal/result.hpp"
 
 namespace snake3::app {
@@ -25,6 +26,9 @@ struct PlanTable {
   // Allocates every column for `joints` joints and `samples` samples (zeros).
   void resize(int joint_count, std::size_t sample_count);
 };
+
+// The gait planner's samples as columns (a copy: the report and the plot work on columns).
+[[nodiscard]] PlanTable table_from_plan(const gait::Plan& plan);
 
 struct JointPeak {
   double angle_rad = 0, angle_t_s = 0;    // peak |phi| and when

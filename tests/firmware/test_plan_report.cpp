@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <numbers>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -135,6 +135,49 @@ TEST(PlanSummary, NamesEveryJointInBothNumberingsAndTheCoMTravel) {
   EXPECT_NE(s.find("CoM travel: dx = -0.0040 m"), std::string::npos) << s;
   EXPECT_NE(s.find("largest torque: joint 1 (paper 2)"), std::string::npos) << s;
   EXPECT_EQ(s.substr(s.size() - 11), "limits: ok\n");
+}
+
+TEST(PlanTable, TheGaitPlanArrivesColumnByColumnAndPeaksAgreeWithThePlanners) {
+  const auto robot = snake3::gait::RobotParams::uniform_rods(5, 0.08, 0.15);
+  snake3::gait::GaitParams gait;
+  gait.alpha_rad = 0.5;
+  gait.kn = 2.0;
+  gait.profile = snake3::gait::Profile::kContinuous;
+  gait.duration_s = 6.0;
+  gait.wave_speed_mps = 0.05;
+  gait.ramp_s = 1.0;
+  const auto result =
+      snake3::gait::plan(robot, gait, snake3::gait::ContactParams{}, snake3::gait::Limits{}, 200.0);
+  const auto& plan = result.plan;
+  const PlanTable t = snake3::app::table_from_plan(plan);
+  ASSERT_EQ(t.joints, 4);
+  ASSERT_EQ(t.samples(), plan.size());
+  ASSERT_GT(t.samples(), 100U);
+  for (std::size_t k : {std::size_t{0}, t.samples() / 3, t.samples() - 1}) {
+    EXPECT_EQ(t.t_s[k], plan.t(k));
+    EXPECT_EQ(t.s_m[k], plan.s(k));
+    EXPECT_EQ(t.theta1_rad[k], plan.theta1(k));
+    EXPECT_EQ(t.xb_m[k], plan.x_b(k));
+    EXPECT_EQ(t.zb_m[k], plan.z_b(k));
+    EXPECT_EQ(t.com_x_m[k], plan.com_x(k));
+    EXPECT_EQ(t.com_z_m[k], plan.com_z(k));
+    for (int j = 0; j < 4; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      EXPECT_EQ(t.phi_rad[u][k], plan.phi(k, j));
+      EXPECT_EQ(t.dphi_radps[u][k], plan.dphi(k, j));
+      EXPECT_EQ(t.ddphi_radps2[u][k], plan.ddphi(k, j));
+      EXPECT_EQ(t.tau_nm[u][k], plan.tau(k, j));
+    }
+  }
+  // Two computations of the same peaks: the summary's and the planner's.
+  const auto mine = snake3::app::joint_peaks(t);
+  ASSERT_EQ(mine.size(), plan.peaks().size());
+  for (std::size_t j = 0; j < mine.size(); ++j) {
+    EXPECT_DOUBLE_EQ(mine[j].angle_rad, plan.peaks()[j].angle_rad) << j;
+    EXPECT_DOUBLE_EQ(mine[j].speed_radps, plan.peaks()[j].speed_radps) << j;
+    EXPECT_DOUBLE_EQ(mine[j].torque_nm, plan.peaks()[j].torque_nm) << j;
+  }
+  EXPECT_DOUBLE_EQ(snake3::app::com_travel(t).dx_m, plan.com_travel_x_m());
 }
 
 }  // namespace
