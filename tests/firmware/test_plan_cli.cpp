@@ -154,7 +154,7 @@ TEST(PlanCli, TheCsvHasTheIssuesColumnsOneRowPerSampleAndConsistentDerivatives) 
       worst_dd = std::max(worst_dd, std::abs(fdd - rows[k][21 + j]));
     }
   }
-  EXPECT_LT(worst_d, 1e-4);   // rad/s, against peaks near 0.8 rad/s
+  EXPECT_LT(worst_d, 1e-4);  // rad/s, against peaks near 0.8 rad/s
   // rad/s^2: the quintic amplitude ramp keeps phi-ddot continuous but its jerk jumps (by about
   // 60 alpha / ramp^3 ~ 6 rad/s^3) where a ramp starts and ends, which costs a central difference
   // there about jump x h / 4 = 1.5e-3.
