@@ -5,7 +5,8 @@
 //
 // An absent ID costs one PING's wire time + the factory return delay (500 us: an unknown servo
 // may still have it) + the reply's wire time + the bus margins, about 1.1 ms at 1 Mbps, so
-// all 253 IDs take about a quarter of a second. No retries: absence is the normal case here.
+// all 253 IDs take about a quarter of a second. No PING is retried (absence is the normal case
+// here), but a reply arriving late, in a later ID's window, still counts.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -70,7 +71,6 @@ int run_scan(Args args) {
   }
   dxl::BusOptions options;
   options.echo = f.has("echo");
-  options.retries = 0;
   if (const auto m = f.get("margin-us")) {
     const auto v = parse_int(*m);
     if (!v || *v < 0 || *v > 1'000'000) return usage_error("--margin-us needs microseconds");

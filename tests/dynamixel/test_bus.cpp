@@ -334,6 +334,21 @@ TEST_F(BusTest, ScanListsTheServosThatAnswerWithModelAndFirmware) {
   EXPECT_LT(clock.now() - t0, 6 * bus.reply_timeout(1, 6, 6));
 }
 
+TEST_F(BusTest, ScanCountsAReplyThatComesLateInTheNextIdsWindow) {
+  Bus bus = make();
+  const auto timeout = bus.reply_timeout(2, 6, 6);
+  port.responder = [&](std::span<const std::uint8_t> w) -> Script {
+    if (w[2] != 2) return {};
+    if (w[4] == 0x01) return {Chunk{{0xFF, 0xFF, 0x02, 0x02, 0x00, 0xFB}, timeout + 100us}};
+    return {Chunk{{0xFF, 0xFF, 0x02, 0x05, 0x00, 0x0C, 0x00, 0x18, 0xD4}}};
+  };
+  const std::array<std::uint8_t, 3> ids{1, 2, 3};
+  const auto hits = bus.scan(ids);
+  ASSERT_EQ(hits.size(), 1U);
+  EXPECT_EQ(hits[0].id, 2);
+  EXPECT_EQ(hits[0].model, 12);
+}
+
 TEST_F(BusTest, ScanAllBaudsTriesEverySettableRateAndRestoresTheBaud) {
   Bus bus = make();
   port.rejected_baud = 400'000;

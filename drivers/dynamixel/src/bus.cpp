@@ -233,15 +233,65 @@ BusResult Bus::ping(std::uint8_t id) {
 }
 
 std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
+  // One PING per ID, one attempt each (an absent ID is the normal case of a scan), and no
+  // flush between them: a reply that comes late, in a later ID's window (a loaded host, a
+  // simulator process scheduled late), still counts for the ID that sent it.
   std::vector<ScanHit> hits;
+  std::array<bool, kMaxId + 1> pinged{};
+  std::array<bool, kMaxId + 1> found{};
+  std::array<ErrorBits, kMaxId + 1> errors{};
+  auto on_packet = [&](const StatusPacket& sp) {
+    if (sp.param_count == 0 && pinged[sp.id] && !found[sp.id]) {
+      found[sp.id] = true;
+      errors[sp.id] = sp.error;
+      ++stats_.packets_received;
+    }
+  };
+  auto listen_until = [&](hal::Nanos deadline, std::uint8_t id) -> bool {
+    while (!found[id]) {
+      const auto n = port_.read(rx_, deadline);
+      if (!n) {
+        (void)port_failure(n.error());
+        return false;
+      }
+      if (*n == 0) break;
+      stats_.bytes_received += *n;
+      parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
+    }
+    return true;
+  };
+  if (auto s = port_.flush_input(); !s) {
+    (void)port_failure(s.error());
+    return hits;
+  }
+  parser_.reset();
+  std::uint8_t last = 0;
   for (const std::uint8_t id : ids) {
     const auto p = encode_ping(id);
     if (!p || id > kMaxId) continue;
-    // One attempt: an absent ID is the normal case of a scan, not a fault to retry.
-    const auto r = transact(*p, {}, false);
-    if (!r && r.error() == BusError::kPort) break;  // the port is gone: nothing more to find
-    if (!r) continue;
-    ScanHit hit{id, 0, 0, port_.baud(), r->error};
+    pinged[id] = true;
+    last = id;
+    const Nanos t0 = clock_.now();
+    if (auto r = send(*p); !r) return hits;
+    const Nanos deadline = t0 + reply_timeout(id, p->size, kPacketOverhead);
+    if (options_.echo) {
+      std::size_t extra = 0;
+      if (auto r = consume_echo(*p, deadline, extra); !r) {
+        if (r.error() == BusError::kPort) return hits;
+        continue;
+      }
+      parser_.feed(std::span<const std::uint8_t>(rx_).first(extra), on_packet);
+    }
+    if (!listen_until(deadline, id)) return hits;
+    if (!found[id]) ++stats_.timeouts;
+  }
+  // Stragglers: one more reply time after the last PING.
+  if (!ids.empty() && !listen_until(clock_.now() + reply_timeout(last, 0, kPacketOverhead), last)) {
+    return hits;
+  }
+  for (const std::uint8_t id : ids) {
+    if (id > kMaxId || !found[id]) continue;
+    ScanHit hit{id, 0, 0, port_.baud(), errors[id]};
     std::array<std::uint8_t, 3> table{};  // Model Number (0, 2 bytes) + Firmware Version (2)
     if (auto rr = read(id, kModelNumber.address, table); rr) {
       hit.model = get_u16(table[0], table[1]);
