@@ -103,13 +103,14 @@ std::string describe_error_bits(std::uint8_t error) {
   static constexpr const char* kNames[7] = {"input_voltage", "angle_limit", "overheating", "range",
                                             "checksum",      "overload",    "instruction"};
   std::string s;
+  const unsigned bits = error;
   for (unsigned bit = 0; bit < 7; ++bit) {
-    if ((error >> bit) & 1U) {
+    if (((bits >> bit) & 1U) != 0U) {
       if (!s.empty()) s += ',';
       s += kNames[bit];
     }
   }
-  if (error & 0x80U) s += s.empty() ? "bit7" : ",bit7";
+  if ((bits & 0x80U) != 0U) s += s.empty() ? "bit7" : ",bit7";
   return s;
 }
 
