@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# CI's cross block (issue 6), called from .ci/run after the host jobs (it needs the host
+# build's build/bin/dxl-sim): the Mini2440 build with Debian's armel toolchain, under qemu-arm.
+# Cross toolchain + qemu installed when missing, armel sysroot built or reused (keyed by its
+# package list, under ~/.cache/snake3), cross build, ARMv4T instruction check of our objects,
+# unit + conformance tests under qemu-arm (pxa250: no VFP), the CPack bundle proved
+# self-contained (run from an empty folder, no -L), and the bundle's snake3 under qemu-arm
+# driving the host dxl-sim over a pty for a short gait (exit code + telemetry), with the
+# per-tick soft-float count of the firmware against the same simulator.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+t0=$SECONDS
+echo "== cross: build, ARMv4T check, tests under qemu-arm"
+toolchain/cross-build.sh
+echo "== cross: bundle"
+toolchain/cross-bundle.sh
+echo "== cross: bundle's snake3 under qemu-arm against dxl-sim"
+toolchain/cross-sim-run.sh --bundle --softfloat
+echo "== cross: done in $((SECONDS - t0)) s"
