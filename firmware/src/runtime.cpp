@@ -229,6 +229,19 @@ StartupStatus Robot::configure_servos() {
       std::array<std::uint8_t, 2> data{dxl::lo_byte(w.value), dxl::hi_byte(w.value)};
       auto res = bus_.write(id, w.reg->address, std::span(data.data(), w.reg->size));
       ++eeprom_writes_;
+      // A lost confirmation (a late reply on a loaded host) is not a failed write: the
+      // register is read to see whether it took, and written once more only if not.
+      for (int attempt = 0; !res && res.error() == BusError::kTimeout && attempt < cfg_.bus.retries;
+           ++attempt) {
+        std::array<std::uint8_t, 2> now{};
+        if (auto rr = bus_.read(id, w.reg->address, std::span(now.data(), w.reg->size));
+            rr && (w.reg->size == 2 ? dxl::get_u16(now[0], now[1]) : now[0]) == w.value) {
+          res = dxl::Reply{};
+          break;
+        }
+        res = bus_.write(id, w.reg->address, std::span(data.data(), w.reg->size));
+        ++eeprom_writes_;
+      }
       if (!res) return fail(failure(j, fmt::format("writing {}", w.reg->name), res.error()));
       if (res->replied && res->error.any()) {
         return fail(StartupError{5, fmt::format("servo {}: writing {} = {}: error {}", id,
@@ -384,7 +397,8 @@ StartupStatus Robot::begin_loop() {
   const auto allowed = duration_cast<hal::Nanos>(period * kBusShareOfPeriod);
   reads_per_tick_ = n_;
   if (cfg_.loop.feedback == config::Feedback::kRoundRobin) reads_per_tick_ = 1;
-  while (reads_per_tick_ > 1 && tick_wire_time(n_, reads_per_tick_, baud, rd_us) > allowed) {
+  while (opt_.adapt_feedback && reads_per_tick_ > 1 &&
+         tick_wire_time(n_, reads_per_tick_, baud, rd_us) > allowed) {
     --reads_per_tick_;
   }
   const hal::Nanos full = tick_wire_time(n_, n_, baud, rd_us);

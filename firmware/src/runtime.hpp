@@ -44,6 +44,9 @@ struct RunOptions {
   bool realtime_priority = true;    // try SCHED_FIFO + mlockall for the loop
   bool status_line = true;          // the once-a-second console status line
   bool handle_signals = true;       // SIGINT/SIGTERM stop the gait (see signals.hpp)
+  // Round-robin feedback when full feedback does not fit the period. Off only to measure how
+  // fast full feedback can go (the wire-timing benchmark).
+  bool adapt_feedback = true;
 };
 
 struct StartupError {

@@ -16,3 +16,22 @@ snake3_add_gtest(test_config_gait SOURCES test_config_gait.cpp LIBS snake3_confi
 snake3_add_gtest(test_plan_report SOURCES test_plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config snake3_gait fmt::fmt LABELS unit)
 snake3_add_gtest(test_plan_plot SOURCES test_plan_plot.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS unit ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
 snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/command.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS integration ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
+# In-process integration: the runtime against sim::VirtualBus.
+snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+target_compile_definitions(test_runtime_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+snake3_add_gtest(test_faults_sim SOURCES test_faults_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+target_compile_definitions(test_faults_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The real binaries as subprocesses, over a pty against dxl-sim.
+snake3_add_gtest(test_cli_pty SOURCES test_cli_pty.cpp LABELS integration TIMEOUT 300)
+target_compile_definitions(test_cli_pty PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
+add_dependencies(test_cli_pty snake3 dxl-sim)
+snake3_add_benchmark(bench_tick SOURCES bench_tick.cpp LIBS snake3_app snake3_hal_linux)
+if(TARGET bench_tick)
+  target_include_directories(bench_tick PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+  target_compile_definitions(bench_tick PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
+  add_dependencies(bench_tick dxl-sim)
+endif()

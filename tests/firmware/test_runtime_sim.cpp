@@ -1,0 +1,295 @@
+// The firmware runtime in-process against sim::VirtualBus on its SimClock: the gait runs and
+// the telemetry matches the plan; EEPROM is written only where it differs; the tick neither
+// allocates nor throws; SIGINT brings the gait to rest, then hold/relax; round-robin feedback
+// when the wire budget does not fit.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <new>
+
+#include "sim_fixture.hpp"
+#include "snake3/dxl/control_table.hpp"
+#include "snake3/hal/direction_pin.hpp"
+#include "src/signals.hpp"
+
+// Counting global allocator: counts while armed on this thread. It allocates with malloc and
+// releases with free as a pair; GCC cannot see that through the replaced operators.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+namespace {
+thread_local bool g_armed = false;
+std::atomic<long> g_allocs{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_armed) g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace snake3::app {
+namespace {
+
+using testing::chain_1_to_8;
+using testing::fum_config;
+using testing::read_csv;
+using testing::sim_options;
+using testing::temp_csv;
+
+// The simulator below the port and clock is not firmware code: allocations inside it (its
+// byte queues) are not counted. Everything above them (Robot, Bus, parser, trajectory,
+// telemetry) is.
+class Unarmed {
+ public:
+  Unarmed() : was_(g_armed) { g_armed = false; }
+  ~Unarmed() { g_armed = was_; }
+
+ private:
+  bool was_;
+};
+
+class UncountedPort final : public hal::SerialPort {
+ public:
+  explicit UncountedPort(hal::SerialPort& p) : p_(p) {}
+  hal::SerialStatus open(std::string_view path, std::uint32_t baud) override {
+    Unarmed u;
+    return p_.open(path, baud);
+  }
+  void close() override { p_.close(); }
+  [[nodiscard]] bool is_open() const override { return p_.is_open(); }
+  hal::SerialStatus set_baud(std::uint32_t b) override {
+    Unarmed u;
+    return p_.set_baud(b);
+  }
+  [[nodiscard]] std::uint32_t baud() const override { return p_.baud(); }
+  hal::SerialCount write(std::span<const std::uint8_t> b) override {
+    Unarmed u;
+    return p_.write(b);
+  }
+  hal::SerialCount read(std::span<std::uint8_t> b, hal::Nanos d) override {
+    Unarmed u;
+    return p_.read(b, d);
+  }
+  hal::SerialStatus flush_input() override {
+    Unarmed u;
+    return p_.flush_input();
+  }
+  hal::SerialStatus drain_output() override {
+    Unarmed u;
+    return p_.drain_output();
+  }
+
+ private:
+  hal::SerialPort& p_;
+};
+
+class UncountedClock final : public hal::Clock {
+ public:
+  explicit UncountedClock(hal::Clock& c) : c_(c) {}
+  [[nodiscard]] hal::Nanos now() const override { return c_.now(); }
+  void sleep_until(hal::Nanos t) override {
+    Unarmed u;
+    c_.sleep_until(t);
+  }
+
+ private:
+  hal::Clock& c_;
+};
+
+TEST(RuntimeSim, TheGaitRunsAndTheTelemetryMatchesThePlan) {
+  sim::VirtualBus vb(chain_1_to_8());
+  hal::NoDirectionPin pin;
+  const auto csv = temp_csv("runtime-gait");
+  Robot robot(vb.port(), vb.clock(), pin, fum_config(), sim_options(5.0, csv));
+  ASSERT_EQ(robot.run(), 0);
+  const auto& s = robot.summary();
+  EXPECT_EQ(s.outcome, "finished");
+  EXPECT_EQ(s.fault.kind, FaultKind::kNone);
+  EXPECT_EQ(s.bus.timeouts, 0U);
+  EXPECT_EQ(s.servos_read_per_tick, 8);
+  EXPECT_NEAR(s.rate_achieved_hz, 100.0, 1.0);
+  EXPECT_NEAR(s.gait_time_s, 5.0, 0.011);
+
+  const auto c = read_csv(csv);
+  ASSERT_EQ(c.header.size(), 1U + 5U * 8U + 2U);
+  EXPECT_EQ(c.header.back(), "late_us");
+  ASSERT_EQ(static_cast<std::int64_t>(c.rows.size()), s.ticks);
+  const gait::Plan* plan = robot.plan();
+  ASSERT_NE(plan, nullptr);
+  int compared = 0;
+  double worst_track = 0;
+  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+    const auto& row = c.rows[r];
+    ASSERT_EQ(row.size(), c.header.size()) << "row " << r << " is cut";
+    const double t = std::stod(row[0]);
+    if (t < 0) continue;
+    // Plan sample k is at k / rate_hz: the loop samples the same grid.
+    const auto k = static_cast<std::size_t>(std::lround(t * plan->rate_hz()));
+    if (k >= plan->size()) continue;
+    ASSERT_NEAR(plan->t(k), t, 1e-9);
+    for (int j = 0; j < 8; ++j) {
+      const double goal = std::stod(row[c.col("goal" + std::to_string(j + 1))]);
+      EXPECT_NEAR(goal, plan->phi(k, j), 1e-6) << "t " << t << " joint " << j + 1;
+      const auto& pos = row[c.col("pos" + std::to_string(j + 1))];
+      ASSERT_FALSE(pos.empty());
+      // The servo follows one tick behind (its goal was sent this tick): within the tick's
+      // motion plus a unit of quantisation.
+      if (r > 0) {
+        const double prev_goal = std::stod(c.rows[r - 1][c.col("goal" + std::to_string(j + 1))]);
+        worst_track = std::max(worst_track, std::fabs(std::stod(pos) - prev_goal));
+      }
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 450);
+  EXPECT_LT(worst_track, 0.05) << "rad between a servo and its previous goal";
+  // Peaks: commanded angle up to the plan's, loads measured.
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_NEAR(s.joints[static_cast<std::size_t>(j)].peak_goal_rad,
+                plan->peaks()[static_cast<std::size_t>(j)].angle_rad, 0.02);
+  }
+  std::filesystem::remove(csv);
+}
+
+TEST(RuntimeSim, EepromIsConfiguredVerifiedAndNotRewrittenOnTheNextStart) {
+  sim::VirtualBus vb(chain_1_to_8());
+  hal::NoDirectionPin pin;
+  {
+    Robot robot(vb.port(), vb.clock(), pin, fum_config(), sim_options(4.0));
+    ASSERT_EQ(robot.run(), 0);
+    EXPECT_GT(robot.summary().eeprom_writes, 0U);  // factory servos: delay, limits, level
+  }
+  for (std::uint8_t id = 1; id <= 8; ++id) {
+    const auto* servo = vb.servo(id);
+    ASSERT_NE(servo, nullptr);
+    EXPECT_EQ(servo->reg(dxl::kCwAngleLimit.address), 299);
+    EXPECT_EQ(servo->reg(dxl::kCcwAngleLimit.address), 725);
+    EXPECT_EQ(servo->reg(dxl::kMaxTorque.address), 1023);
+    EXPECT_EQ(servo->reg(dxl::kTorqueLimit.address), 1023);
+    EXPECT_EQ(servo->reg(dxl::kReturnDelayTime.address), 0);
+    EXPECT_EQ(servo->reg(dxl::kStatusReturnLevel.address), 1);
+    EXPECT_EQ(servo->reg(dxl::kAlarmShutdown.address), 0x24);
+  }
+  Robot again(vb.port(), vb.clock(), pin, fum_config(), sim_options(4.0));
+  ASSERT_EQ(again.run(), 0);
+  EXPECT_EQ(again.summary().eeprom_writes, 0U);
+}
+
+TEST(RuntimeSim, CalibrationOffsetAndDirectionMoveTheLimitsAndGoals) {
+  sim::VirtualBus vb(chain_1_to_8());
+  hal::NoDirectionPin pin;
+  Robot robot(vb.port(), vb.clock(), pin,
+              fum_config({"servos.2.offset=20", "servos.2.direction=-1"}), sim_options(4.0));
+  ASSERT_EQ(robot.run(), 0);
+  const auto* s3 = vb.servo(3);
+  EXPECT_EQ(s3->reg(dxl::kCwAngleLimit.address), 319);
+  EXPECT_EQ(s3->reg(dxl::kCcwAngleLimit.address), 745);
+  // Joint 3's last goal in servo units mirrors its angle about 532.
+  const double phi = robot.trajectory() != nullptr ? 0 : 0;
+  (void)phi;
+  const auto goal = s3->reg(dxl::kGoalPosition.address);
+  EXPECT_GE(goal, 319);
+  EXPECT_LE(goal, 745);
+}
+
+TEST(RuntimeSim, TheTickNeitherAllocatesNorThrows) {
+  sim::VirtualBus vb(chain_1_to_8());
+  UncountedPort port(vb.port());
+  UncountedClock clock(vb.clock());
+  hal::NoDirectionPin pin;
+  const auto csv = temp_csv("runtime-alloc");
+  Robot robot(port, clock, pin, fum_config(), sim_options(10.0, csv));
+  ASSERT_TRUE(robot.open_and_check());
+  ASSERT_TRUE(robot.configure_servos());
+  ASSERT_TRUE(robot.plan_gait());
+  ASSERT_TRUE(robot.activate());
+  ASSERT_TRUE(robot.begin_loop());
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(robot.tick());
+  g_allocs = 0;
+  g_armed = true;
+  int ticks = 0;
+  try {
+    for (; ticks < 700; ++ticks) {
+      if (!robot.tick()) break;
+    }
+  } catch (...) {
+    g_armed = false;
+    FAIL() << "a tick threw";
+  }
+  g_armed = false;
+  EXPECT_EQ(ticks, 700);
+  EXPECT_EQ(g_allocs.load(), 0) << "allocations in " << ticks << " ticks";
+  EXPECT_EQ(robot.finish(), 0);
+  std::filesystem::remove(csv);
+}
+
+class SignalStop : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SignalStop, SigintBringsTheGaitToRestWithinOneSecondThenAppliesThePolicy) {
+  const std::string policy = GetParam();
+  sim::VirtualBus vb(chain_1_to_8());
+  hal::NoDirectionPin pin;
+  auto opt = sim_options(30.0);
+  opt.handle_signals = true;
+  Robot robot(vb.port(), vb.clock(), pin, fum_config({"loop.on_fault=" + policy}), opt);
+  ASSERT_TRUE(robot.open_and_check());
+  ASSERT_TRUE(robot.configure_servos());
+  ASSERT_TRUE(robot.plan_gait());
+  ASSERT_TRUE(robot.activate());
+  ASSERT_TRUE(robot.begin_loop());
+  while (robot.gait_time_s() < 4.0) ASSERT_TRUE(robot.tick());
+  const double t_signal = robot.gait_time_s();
+  std::raise(SIGINT);  // the handler installed by begin_loop only sets a flag
+  int ticks = 0;
+  while (robot.tick()) ++ticks;
+  const double t_rest = robot.gait_time_s();
+  EXPECT_LE(t_rest - t_signal, 1.0 + 0.011);
+  EXPECT_GE(ticks, 50);  // a ramp, not a jump
+  EXPECT_EQ(robot.finish(), 0);
+  EXPECT_EQ(robot.summary().outcome, "stopped by signal, at rest");
+  gait::JointSample last{};
+  robot.trajectory()->sample(t_rest, last);
+  for (int j = 0; j < 8; ++j) EXPECT_NEAR(last.phi_rad[static_cast<std::size_t>(j)], 0.0, 1e-9);
+  for (std::uint8_t id = 1; id <= 8; ++id) {
+    const auto* s = vb.servo(id);
+    EXPECT_NEAR(s->reg(dxl::kGoalPosition.address), 512, 1) << "servo " << int{id};
+    EXPECT_EQ(s->torque_on(), policy == "hold") << "servo " << int{id};
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Policies, SignalStop, ::testing::Values("hold", "relax"));
+
+TEST(RuntimeSim, FeedbackGoesRoundRobinWhenTheWireBudgetDoesNotFitThePeriod) {
+  // 115 200 bps: the SYNC_WRITE is ~4.2 ms and one read ~1.7 ms: eight do not fit 10 ms.
+  auto cc = chain_1_to_8();
+  cc.bus_baud = 115'200;
+  for (auto& s : cc.servos) s.registers.push_back({4, 16});  // servo Baud Rate register 16
+  sim::VirtualBus vb(cc);
+  hal::NoDirectionPin pin;
+  const auto csv = temp_csv("runtime-rr");
+  Robot robot(vb.port(), vb.clock(), pin, fum_config({"bus.baud=115200"}), sim_options(4.0, csv));
+  ASSERT_EQ(robot.run(), 0);
+  const auto& s = robot.summary();
+  EXPECT_LT(s.servos_read_per_tick, 8);
+  EXPECT_GE(s.servos_read_per_tick, 1);
+  EXPECT_EQ(s.missed_deadlines, 0);
+  EXPECT_EQ(s.bus.timeouts, 0U);
+  const auto c = read_csv(csv);
+  ASSERT_GT(c.rows.size(), 10U);
+  int with_pos = 0;
+  for (int j = 1; j <= 8; ++j)
+    with_pos += c.rows[100][c.col("pos" + std::to_string(j))].empty() ? 0 : 1;
+  EXPECT_EQ(with_pos, s.servos_read_per_tick);
+  std::filesystem::remove(csv);
+}
+
+}  // namespace
+}  // namespace snake3::app
