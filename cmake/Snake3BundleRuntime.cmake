@@ -7,6 +7,9 @@
 # Out: <bundle>/lib/<soname> (real files, no symlinks: a FAT-formatted SD card cannot hold
 #      them), <bundle>/lib/<loader>, <bundle>/snake3 (launcher).
 
+# Runs inside cmake_install.cmake, which sets no policies: if(IN_LIST) needs CMP0057.
+cmake_policy(SET CMP0057 NEW)
+
 function(_snake3_elf_needed file out_needed out_interp)
   execute_process(COMMAND ${SNAKE3_READELF} -d -l -W ${file}
                   OUTPUT_VARIABLE text RESULT_VARIABLE rc ERROR_QUIET)

@@ -18,7 +18,7 @@ cpack --config "$build/CPackConfig.cmake" -B "$build/package" >"$build/cpack.log
   exit 1
 }
 archive="$(ls "$build"/package/*.tar.gz)"
-check="$build/bundle-check"
+check="$(realpath -m "$build/bundle-check")"
 rm -rf "$check" && mkdir -p "$check"
 tar xzf "$archive" -C "$check"
 top="$(cd "$check"/* && pwd)"
