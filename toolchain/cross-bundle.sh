@@ -34,7 +34,7 @@ sh -n "$top/etc/init.d/S90snake3" || fail "init script does not parse"
 
 # Run it from the empty folder: no -L, so nothing can come from the build sysroot. glibc's loader
 # lists each object it initialises: all of them must be inside the bundle.
-out="$(cd "$check" && LD_DEBUG=libs SNAKE3_EXEC_PREFIX="qemu-arm -cpu $cpu" "$top/snake3" --version 2>"$check/ld-debug.log")" ||
+out="$(cd "$check" && SNAKE3_EXEC_PREFIX="qemu-arm -cpu $cpu -E LD_DEBUG=libs" "$top/snake3" --version 2>"$check/ld-debug.log")" ||
   { cat "$check/ld-debug.log" >&2; fail "the bundle does not run under qemu-arm without -L"; }
 echo "cross-bundle: $out"
 grep -q '^snake3 ' <<<"$out" || fail "unexpected --version output: $out"
