@@ -19,7 +19,7 @@ endif()
 
 # snake3_plot - PNG charts drawn with cairo (`snake3 plan --plot`), firmware/plot/.
 file(GLOB SNAKE3_PLOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cpp)
-if(SNAKE3_PLOT_SOURCES)
+if(SNAKE3_PLOT_SOURCES AND SNAKE3_WITH_PLOT)
   pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo)
   add_library(snake3_plot STATIC ${SNAKE3_PLOT_SOURCES})
   target_include_directories(snake3_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -30,6 +30,10 @@ endif()
 # Command sources are compiled straight into the executable (an OBJECT library) so that the
 # self-registering commands are never dropped by the linker.
 file(GLOB SNAKE3_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(NOT SNAKE3_WITH_PLOT)
+  # No cairo (the cross build): `snake3 plan --plot` answers that this build has no plots.
+  list(REMOVE_ITEM SNAKE3_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/plot_plan.cpp)
+endif()
 add_library(snake3_app OBJECT ${SNAKE3_APP_SOURCES})
 target_include_directories(snake3_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(snake3_app PUBLIC spdlog::spdlog fmt::fmt Threads::Threads)
@@ -40,6 +44,7 @@ foreach(dep snake3_config snake3_plot snake3_dynamixel snake3_hal_linux snake3_g
   endif()
 endforeach()
 snake3_target_defaults(snake3_app)
+target_compile_definitions(snake3_app PUBLIC SNAKE3_WITH_PLOT=$<BOOL:${SNAKE3_WITH_PLOT}>)
 
 add_executable(snake3 main.cpp)
 target_compile_definitions(snake3 PRIVATE SNAKE3_VERSION="${PROJECT_VERSION}")

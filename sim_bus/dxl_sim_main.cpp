@@ -401,6 +401,7 @@ int main(int argc, char** argv) {
   }
 
   const Nanos byte_time = snake3::hal::wire_time(1, cfg.bus_baud);
+  const Nanos burst_gap = byte_time + byte_time / 2;
   Nanos last_in{0};
   bool vanished = false;
   std::uint8_t buf[4096];
@@ -410,7 +411,13 @@ int main(int argc, char** argv) {
     // Sleep until the next thing due (a reply byte, a timed fault, the vanish time), at most
     // 50 ms so that motion-driven alarms are seen promptly.
     Nanos wait = std::chrono::milliseconds(50);
-    if (auto e = chain.next_event()) wait = std::min(wait, std::max(Nanos{0}, *e - now));
+    if (auto e = chain.next_input_or_fault()) wait = std::min(wait, std::max(Nanos{0}, *e - now));
+    // Reply bytes leave in whole bursts, when the burst's last byte is due: waking once per
+    // byte (10 µs apart at 1 Mbps) would make a loaded host trickle a reply out over
+    // milliseconds, far later than the wire would deliver it.
+    if (auto b = chain.output_burst_end(burst_gap)) {
+      wait = std::min(wait, std::max(Nanos{0}, *b - now));
+    }
     if (auto v = chain.vanish_time(); v && !vanished) {
       wait = std::min(wait, std::max(Nanos{0}, *v - now));
     }
@@ -445,7 +452,10 @@ int main(int argc, char** argv) {
     }
     chain.advance_to(now);
     for (;;) {
-      const std::size_t m = chain.pop_output(now, out);
+      // Everything of a burst whose last byte is due goes out now, in one write.
+      const auto burst = chain.output_burst_end(burst_gap);
+      const Nanos horizon = burst && *burst <= now ? *burst : now;
+      const std::size_t m = chain.pop_output(horizon, out);
       if (m == 0) break;
       write_all(master, out, m);
     }

@@ -14,8 +14,10 @@
 #include "config/gait_params.hpp"
 #include "exit_codes.hpp"
 #include "plan_report.hpp"
+#if SNAKE3_WITH_PLOT
 #include "plot/chart.hpp"
 #include "plot_plan.hpp"
+#endif
 #include "snake3/gait/plan.hpp"
 
 namespace snake3::app {
@@ -132,12 +134,20 @@ int run_plan(Args args) {
     std::printf("csv: %s (%zu rows)\n", csv->c_str(), table.samples());
   }
   if (const auto png = flags.get("plot")) {
+#if SNAKE3_WITH_PLOT
     if (!plot_joints_given) plot_joints = default_plot_joints(table, *cfg);
     if (const auto w = plot::write_png(plan_figure(table, *cfg, plot_joints), *png); !w) {
       std::fprintf(stderr, "snake3 plan: %s\n", w.error().c_str());
       return kExitUsage;
     }
     std::printf("plot: %s\n", png->c_str());
+#else
+    (void)plot_joints_given;
+    std::fprintf(stderr,
+                 "snake3 plan: --plot: this build has no plots (configured with "
+                 "SNAKE3_WITH_PLOT=OFF); plot the --csv file on a PC\n");
+    return kExitUsage;
+#endif
   }
 
   if (result.violation) {

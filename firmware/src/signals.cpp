@@ -7,7 +7,10 @@ namespace snake3::app {
 namespace {
 
 std::atomic<int> g_stop_requests{0};
-static_assert(std::atomic<int>::is_always_lock_free, "signal handler needs a lock-free flag");
+// A signal handler may only touch a lock-free atomic. On ARMv4T/ARMv5 (no ldrex/strex) GCC
+// reports ATOMIC_INT_LOCK_FREE == 1 ("sometimes"): its atomics go through the kernel's
+// cmpxchg helper at 0xffff0fc0, which is lock-free and async-signal-safe, so 1 suffices.
+static_assert(ATOMIC_INT_LOCK_FREE >= 1, "signal handler needs a lock-free flag");
 
 extern "C" void on_stop_signal(int /*sig*/) {
   g_stop_requests.fetch_add(1, std::memory_order_relaxed);

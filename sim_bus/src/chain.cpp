@@ -99,9 +99,28 @@ std::optional<hal::Nanos> Chain::next_event() const {
   return t;
 }
 
+std::optional<hal::Nanos> Chain::next_input_or_fault() const {
+  std::optional<hal::Nanos> t;
+  if (!in_.empty()) t = in_.front().t;
+  if (next_event_ < events_.size() && (!t || events_[next_event_].at < *t)) {
+    t = events_[next_event_].at;
+  }
+  return t;
+}
+
 std::optional<hal::Nanos> Chain::next_output_time() const {
   if (out_.empty()) return std::nullopt;
   return out_.front().t;
+}
+
+std::optional<hal::Nanos> Chain::output_burst_end(hal::Nanos gap) const {
+  if (out_.empty()) return std::nullopt;
+  hal::Nanos end = out_.front().t;
+  for (const auto& b : out_) {
+    if (b.t > end + gap) break;
+    end = std::max(end, b.t);
+  }
+  return end;
 }
 
 void Chain::advance_to(hal::Nanos t) {

@@ -104,11 +104,17 @@ class Chain {
   // The earliest time something will happen on its own: a pending input byte, a reply byte
   // reaching the master, a timed fault. None when the chain is idle.
   [[nodiscard]] std::optional<hal::Nanos> next_event() const;
+  // next_event() without the output bytes: a pending input byte or a timed fault.
+  [[nodiscard]] std::optional<hal::Nanos> next_input_or_fault() const;
 
   // Reply (and echo) bytes at the master by time t: pop up to out.size() of them.
   std::size_t pop_output(hal::Nanos t, std::span<std::uint8_t> out);
   void discard_output(hal::Nanos t);
   [[nodiscard]] std::optional<hal::Nanos> next_output_time() const;
+  // Time of the last byte of the burst at the head of the output: the bytes that follow the
+  // first one back to back (each at most `gap` after the one before). A reply packet is one
+  // burst; dxl-sim hands a burst to the pty in one write once its last byte has "arrived".
+  [[nodiscard]] std::optional<hal::Nanos> output_burst_end(hal::Nanos gap) const;
   [[nodiscard]] std::size_t pending_output() const { return out_.size(); }
 
   // Faults (deterministic: probabilities draw from the seeded Rng in bus order).
