@@ -127,6 +127,9 @@ void BM_FullFeedbackLoopRateOverPty(benchmark::State& state) {
   cfg.loop.rate_hz = 1000;  // faster than the bus: the bus sets the pace
   cfg.loop.missed_deadline_budget = 1'000'000;
   cfg.loop.feedback = config::Feedback::kFull;
+  // A pty's reader is a process the scheduler wakes at its leisure: a margin for that (as for a
+  // USB adapter's latency timer), so a late wake-up costs time, not a missing-reply fault.
+  cfg.bus.reply_margin_us = 20000;
   hal::LinuxSerialPort port;
   hal::LinuxClock clock;
   hal::NoDirectionPin pin;

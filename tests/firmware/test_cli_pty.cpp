@@ -28,7 +28,7 @@ const std::string kDxlSim = DXL_SIM_BIN;
 const std::string kConfig = std::string(SNAKE3_SOURCE_DIR) + "/configs/fum-snake3.yaml";
 // A pty on a shared, loaded host wakes a reader milliseconds late at times: a reply margin for
 // it (as for a USB adapter's latency timer), not for a real UART.
-const std::string kPtyMargin = "bus.reply_margin_us=5000";
+const std::string kPtyMargin = "bus.reply_margin_us=20000";
 const std::string kLatenessBudget = "loop.missed_deadline_budget=100000";
 
 std::string tmp(const std::string& name) {
