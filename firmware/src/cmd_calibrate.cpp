@@ -62,17 +62,9 @@ int run_calibrate(Args args) {
   const auto& f = parsed.flags;
   auto cfg = load_config_from_flags(f);
   if (!cfg) return kExitUsage;
-  std::string error;
   int code = kExitUsage;
-  auto conn = Connection::from_flags(f, *cfg, error, code);
-  if (!conn) {
-    std::fprintf(stderr, "snake3 calibrate: %s\n", error.c_str());
-    return code;
-  }
-  if (auto st = conn->open(); !st) {
-    spdlog::error("cannot open {}: {}", conn->path(), hal::to_string(st.error()));
-    return kExitStartup;
-  }
+  auto conn = Connection::open_from_flags("calibrate", f, *cfg, code);
+  if (!conn) return code;
   auto bus = conn->make_bus(*cfg);
   const std::array<std::uint8_t, 1> zero{0};
   for (int i = 0; i < 2; ++i) (void)bus->write(dxl::kBroadcastId, dxl::kTorqueEnable.address, zero);

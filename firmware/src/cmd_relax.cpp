@@ -32,17 +32,9 @@ int run_relax(Args args) {
   }
   auto cfg = load_config_from_flags(parsed.flags, /*config_optional=*/true);
   if (!cfg) return kExitUsage;
-  std::string error;
   int code = kExitUsage;
-  auto conn = Connection::from_flags(parsed.flags, *cfg, error, code);
-  if (!conn) {
-    std::fprintf(stderr, "snake3 relax: %s\n", error.c_str());
-    return code;
-  }
-  if (auto st = conn->open(); !st) {
-    spdlog::error("cannot open {}: {}", conn->path(), hal::to_string(st.error()));
-    return kExitStartup;
-  }
+  auto conn = Connection::open_from_flags("relax", parsed.flags, *cfg, code);
+  if (!conn) return code;
   auto bus = conn->make_bus(*cfg);
   const std::array<std::uint8_t, 1> zero{0};
   // Twice: a broadcast is never confirmed, and a byte lost to noise would leave one servo on.

@@ -62,17 +62,9 @@ int run_set_baud(Args args) {
   }
   auto cfg = load_config_from_flags(f);
   if (!cfg) return kExitUsage;
-  std::string error;
   int code = kExitUsage;
-  auto conn = Connection::from_flags(f, *cfg, error, code);
-  if (!conn) {
-    std::fprintf(stderr, "snake3 set-baud: %s\n", error.c_str());
-    return code;
-  }
-  if (auto st = conn->open(); !st) {
-    spdlog::error("cannot open {}: {}", conn->path(), hal::to_string(st.error()));
-    return kExitStartup;
-  }
+  auto conn = Connection::open_from_flags("set-baud", f, *cfg, code);
+  if (!conn) return code;
   auto bus = conn->make_bus(*cfg);
   const std::uint32_t old_baud = conn->baud();
   std::vector<std::uint8_t> ids;

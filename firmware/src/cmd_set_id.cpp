@@ -54,17 +54,9 @@ int run_set_id(Args args) {
     // A simulated chain needs servos: the one being renamed.
     cfg->servos.push_back(config::ServoConfig{*from, 0, 1});
   }
-  std::string error;
   int code = kExitUsage;
-  auto conn = Connection::from_flags(f, *cfg, error, code);
-  if (!conn) {
-    std::fprintf(stderr, "snake3 set-id: %s\n", error.c_str());
-    return code;
-  }
-  if (auto st = conn->open(); !st) {
-    spdlog::error("cannot open {}: {}", conn->path(), hal::to_string(st.error()));
-    return kExitStartup;
-  }
+  auto conn = Connection::open_from_flags("set-id", f, *cfg, code);
+  if (!conn) return code;
   auto bus = conn->make_bus(*cfg);
   if (!bus->ping(*from)) {
     spdlog::error("servo {} does not answer on {} at {} bps", *from, conn->path(), conn->baud());

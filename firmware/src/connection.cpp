@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+
+#include "exit_codes.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/linux_direction_pin.hpp"
 #include "snake3/hal/linux_serial_port.hpp"
@@ -187,6 +190,29 @@ std::unique_ptr<dxl::Bus> Connection::make_bus(const config::Config& cfg) {
   o.reply_margin = std::chrono::microseconds(cfg.bus.reply_margin_us);
   o.retries = cfg.bus.retries;
   return std::make_unique<dxl::Bus>(*port_, *clock_, *pin_, o);
+}
+
+}  // namespace snake3::app
+
+namespace snake3::app {
+
+std::unique_ptr<Connection> Connection::open_from_flags(std::string_view command,
+                                                        const ParsedFlags& f,
+                                                        const config::Config& cfg, int& exit_code) {
+  std::string error;
+  exit_code = kExitUsage;
+  auto conn = from_flags(f, cfg, error, exit_code);
+  if (!conn) {
+    std::fprintf(stderr, "snake3 %.*s: %s\n", static_cast<int>(command.size()), command.data(),
+                 error.c_str());
+    return nullptr;
+  }
+  if (auto st = conn->open(); !st) {
+    spdlog::error("cannot open {}: {}", conn->path(), hal::to_string(st.error()));
+    exit_code = kExitStartup;
+    return nullptr;
+  }
+  return conn;
 }
 
 }  // namespace snake3::app

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cli.hpp"
@@ -53,6 +54,11 @@ class Connection {
   // opened (the runtime opens it). On error sets `error` and `exit_code` (2 usage, 5 GPIO).
   static std::unique_ptr<Connection> from_flags(const ParsedFlags& f, const config::Config& cfg,
                                                 std::string& error, int& exit_code);
+  // from_flags() then open(), for the one-shot bus commands (relax, set-id, set-baud,
+  // calibrate): on error prints "snake3 <command>: ..." (or logs the port failure), sets
+  // `exit_code` (2 usage, 5 port or GPIO) and returns nullptr.
+  static std::unique_ptr<Connection> open_from_flags(std::string_view command, const ParsedFlags& f,
+                                                     const config::Config& cfg, int& exit_code);
 
  private:
   Connection() = default;
