@@ -8,7 +8,8 @@ target_compile_features(snake3_hal INTERFACE cxx_std_20)
 # snake3_hal_posix: PosixSerialPort, the same contract on termios + ppoll() alone (no
 # third-party library). Always built (its tests run on the host); with
 # SNAKE3_SERIAL_BACKEND=posix it replaces libserial inside snake3_hal_linux.
-add_library(snake3_hal_posix STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/posix_serial_port.cpp)
+add_library(snake3_hal_posix STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/posix_serial_port.cpp
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/fd_io.cpp)
 target_include_directories(snake3_hal_posix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_hal_posix PUBLIC snake3_hal)
 snake3_target_defaults(snake3_hal_posix)
@@ -24,7 +25,8 @@ if(SNAKE3_HAL_LINUX_SOURCES)
   if(SNAKE3_SERIAL_BACKEND STREQUAL "posix")
     target_link_libraries(snake3_hal_linux PUBLIC snake3_hal_posix)
   else()
-    target_link_libraries(snake3_hal_linux PRIVATE PkgConfig::libserial)
+    # libserial configures the tty; the fd I/O (src/posix/fd_io) is shared with PosixSerialPort.
+    target_link_libraries(snake3_hal_linux PRIVATE PkgConfig::libserial snake3_hal_posix)
   endif()
   snake3_target_defaults(snake3_hal_linux)
 endif()

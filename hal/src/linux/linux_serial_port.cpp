@@ -11,6 +11,7 @@
 #include <ctime>
 #include <utility>
 
+#include "../posix/fd_io.hpp"
 #include "snake3/hal/linux_clock.hpp"
 
 namespace snake3::hal {
@@ -48,18 +49,6 @@ const BaudEntry* find_baud(std::uint32_t bps) {
     if (b.bps == bps) return &b;
   }
   return nullptr;
-}
-
-timespec to_timespec(Nanos d) {
-  if (d.count() < 0) d = Nanos{0};
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(d.count() / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(d.count() % 1'000'000'000);
-  return ts;
-}
-
-bool is_disconnect_errno(int e) {
-  return e == EIO || e == ENXIO || e == ENODEV || e == EPIPE;
 }
 
 }  // namespace
@@ -163,71 +152,13 @@ SerialStatus LinuxSerialPort::set_baud(std::uint32_t baud) {
 SerialCount LinuxSerialPort::write(std::span<const std::uint8_t> bytes) {
   if (!is_open()) return fail(SerialError::kNotOpen);
   if (disconnected_) return fail(SerialError::kDisconnected);
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
-    if (n > 0) {
-      done += static_cast<std::size_t>(n);
-      continue;
-    }
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-      // The output queue is full: wait for room, bounded (no flow control, so the queue
-      // always drains at the baud; a second without progress is a dead port).
-      pollfd p{fd_, POLLOUT, 0};
-      const timespec ts{1, 0};
-      const int r = ::ppoll(&p, 1, &ts, nullptr);
-      if (r < 0 && errno == EINTR) continue;
-      if (r <= 0) return fail(SerialError::kIo);
-      if ((p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) {
-        disconnected_ = true;
-        return fail(SerialError::kDisconnected);
-      }
-      continue;
-    }
-    if (n < 0 && is_disconnect_errno(errno)) {
-      disconnected_ = true;
-      return fail(SerialError::kDisconnected);
-    }
-    return fail(SerialError::kIo);
-  }
-  return done;
+  return fdio::write_all(fd_, bytes, disconnected_);
 }
 
 SerialCount LinuxSerialPort::read(std::span<std::uint8_t> buf, Nanos deadline) {
   if (!is_open()) return fail(SerialError::kNotOpen);
   if (disconnected_) return fail(SerialError::kDisconnected);
-  if (buf.empty()) return std::size_t{0};
-  for (;;) {
-    // One look even when the deadline has passed: bytes that already arrived are returned.
-    const timespec ts = to_timespec(deadline - monotonic_now());
-    pollfd p{fd_, POLLIN, 0};
-    const int r = ::ppoll(&p, 1, &ts, nullptr);
-    if (r < 0) {
-      if (errno == EINTR) continue;
-      return fail(SerialError::kIo);
-    }
-    if (r == 0) return std::size_t{0};  // deadline
-    if ((p.revents & POLLNVAL) != 0) {
-      disconnected_ = true;
-      return fail(SerialError::kDisconnected);
-    }
-    // POLLIN first: data that arrived before a hang-up is still delivered.
-    if ((p.revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
-      const ssize_t n = ::read(fd_, buf.data(), buf.size());
-      if (n > 0) return static_cast<std::size_t>(n);
-      if (n == 0 || (n < 0 && is_disconnect_errno(errno)) ||
-          (p.revents & (POLLHUP | POLLERR)) != 0) {
-        disconnected_ = true;
-        return fail(SerialError::kDisconnected);
-      }
-      if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) {
-        if (monotonic_now() >= deadline) return std::size_t{0};
-        continue;
-      }
-      return fail(SerialError::kIo);
-    }
-  }
+  return fdio::read_some(fd_, buf, deadline, disconnected_);
 }
 
 SerialStatus LinuxSerialPort::flush_input() {
