@@ -8,42 +8,12 @@
 #include "command.hpp"
 #include "connection.hpp"
 #include "exit_codes.hpp"
+#include "physics_run.hpp"
 #include "run_summary.hpp"
-#if defined(SNAKE3_HAVE_PHYSICS)
-#include "snake3/physics/physics_load_model.hpp"
-#endif
 #include "runtime.hpp"
 
 namespace snake3::app {
 namespace {
-
-#if defined(SNAKE3_HAVE_PHYSICS)
-// sim.backend: physics (issue 7): how far the simulated body went, and its CoM path next to the
-// telemetry (FILE.csv -> FILE.com.csv: t_s, com_x_m, com_z_m; x forward, z up).
-void print_physics_summary(Connection& conn, const std::string& telemetry_path) {
-  sim::physics::PhysicsLoadModel* p = conn.physics();
-  if (p == nullptr) return;
-  const sim::physics::Vec3 c = p->com();
-  const double travel = c.x - p->start_com().x;
-  const double t = p->time_s();
-  std::printf("physics: CoM travelled %.1f mm head first in %.2f s simulated (mean %.1f mm/s)\n",
-              travel * 1e3, t, t > 0 ? travel / t * 1e3 : 0.0);
-  if (telemetry_path.empty()) return;
-  std::string path = telemetry_path;
-  if (path.size() > 4 && path.compare(path.size() - 4, 4, ".csv") == 0)
-    path.resize(path.size() - 4);
-  path += ".com.csv";
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) {
-    spdlog::error("physics: cannot write the CoM path to {}", path);
-    return;
-  }
-  std::fprintf(f, "t_s,com_x_m,com_z_m\n");
-  for (const auto& s : p->com_path()) std::fprintf(f, "%.4f,%.6f,%.6f\n", s.t_s, s.x_m, s.z_m);
-  std::fclose(f);
-  std::printf("physics: CoM path in %s (%zu rows)\n", path.c_str(), p->com_path().size());
-}
-#endif
 
 // --sim with a gait that runs until stopped: nobody can press Ctrl-C in a script, so the run
 // is bounded (the README's main command must finish in well under a minute of wall time).
@@ -51,7 +21,7 @@ constexpr double kDefaultSimDurationS = 20.0;
 
 const char* kSynopsis =
     "--config FILE [--set key=value ...] (--sim | --port PATH [--baud BPS]) [--duration S] "
-    "[--rate HZ] [--telemetry FILE.csv] [--on-fault hold|relax]";
+    "[--rate HZ] [--telemetry FILE.csv] [--on-fault hold|relax] [--no-plan-check]";
 
 std::vector<FlagSpec> run_flags() {
   auto v = connection_flags();
@@ -60,6 +30,9 @@ std::vector<FlagSpec> run_flags() {
   v.push_back({"telemetry", true, false, "FILE.csv  one row per tick"});
   v.push_back({"on-fault", true, false, "hold|relax  fault policy (default: loop.on_fault)"});
   v.push_back({"no-rt", false, false, "do not ask for SCHED_FIFO / mlockall"});
+  v.push_back({"no-plan-check", false, false,
+               "run a gait the planner refuses for torque, speed or stability (the servos' "
+               "limits and the fault rules still apply; a joint-range refusal stands)"});
   return v;
 }
 
@@ -121,6 +94,8 @@ int run_run(Args args) {
   opt.baud = conn->baud();
   opt.telemetry_path = f.get("telemetry").value_or("");
   opt.lossless_telemetry = conn->simulated() && !f.has("realtime");
+  opt.telemetry_extra = physics_telemetry(*conn);  // com_x_m,com_z_m on sim.backend: physics
+  opt.plan_check = !f.has("no-plan-check");
   // Simulated time runs as fast as the CPU: real-time priority would only starve the host.
   opt.realtime_priority = !f.has("no-rt") && !(conn->simulated() && !f.has("realtime"));
 
@@ -131,9 +106,7 @@ int run_run(Args args) {
         fmt::format("snake3 run: {} on {}", cfg->robot.name,
                     conn->simulated() ? std::string("the in-process virtual bus") : conn->path());
     std::fputs(format_summary(robot.summary(), robot.joints(), title).c_str(), stdout);
-#if defined(SNAKE3_HAVE_PHYSICS)
-    print_physics_summary(*conn, opt.telemetry_path);
-#endif
+    std::fputs(physics_summary(*conn).c_str(), stdout);
     std::fflush(stdout);
   }
   return rc;

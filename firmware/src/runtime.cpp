@@ -302,7 +302,13 @@ StartupStatus Robot::plan_gait() {
   const auto& lim = inputs->limits;
   const auto p = gait::plan(rp, gp, contact, lim, cfg_.loop.rate_hz);
   if (p.violation) {
-    return fail(StartupError{4, p.violation->describe()});
+    // A joint-range refusal stands even without the plan check: those goals could never be
+    // sent (the last-line check below refuses them).
+    if (opt_.plan_check || p.violation->kind == gait::Violation::Kind::kJointRange) {
+      return fail(StartupError{4, p.violation->describe()});
+    }
+    spdlog::warn("--no-plan-check: the planner refuses this gait ({}); running it anyway",
+                 p.violation->describe());
   }
   predicted_peak_nm_.assign(joints_.size(), 0.0);
   const auto& peaks = p.plan.peaks();
@@ -374,9 +380,15 @@ StartupStatus Robot::activate() {
 
 StartupStatus Robot::begin_loop() {
   if (!opt_.telemetry_path.empty()) {
+    const auto& extra = opt_.telemetry_extra;
+    if (!extra.empty() && !extra.sample) {
+      return fail(StartupError{2, "telemetry: extra columns without a sampler"});
+    }
     std::string err;
-    telemetry_ = TelemetryWriter::open(opt_.telemetry_path, n_, opt_.lossless_telemetry, err);
+    telemetry_ =
+        TelemetryWriter::open(opt_.telemetry_path, n_, opt_.lossless_telemetry, err, extra.columns);
     if (!telemetry_) return fail(StartupError{2, err});
+    extra_columns_ = extra.columns.size();
   }
   // The first pose and the approach to it at approach_speed_dps.
   trajectory_->sample(0.0, sample_);
@@ -592,6 +604,8 @@ bool Robot::tick() {
     }
     row_.tick_us = micros(busy);
     row_.late_us = micros(tm.late);
+    if (extra_columns_ > 0)
+      opt_.telemetry_extra.sample(std::span(row_.extra.data(), extra_columns_));
     telemetry_->append(row_);
   }
   ++status_ticks_;

@@ -47,6 +47,13 @@ struct RunOptions {
   // Round-robin feedback when full feedback does not fit the period. Off only to measure how
   // fast full feedback can go (the wire-timing benchmark).
   bool adapt_feedback = true;
+  // Columns the backend appends to the telemetry (sim.backend: physics: the body's CoM).
+  TelemetryExtra telemetry_extra;
+  // false (`snake3 run --no-plan-check`): a gait the planner refuses for torque, joint speed or
+  // stability runs anyway (logged), so the servos' own limits and the fault rules meet it - how
+  // an overload is shown on the physics-backed bus. A joint-range refusal still stands (exit 4),
+  // and the last-line range check before every goal is never skipped.
+  bool plan_check = true;
 };
 
 struct StartupError {
@@ -195,6 +202,7 @@ class Robot {
   std::array<std::array<std::uint8_t, 4>, kMaxServos> sync_data_{};
   std::array<dxl::SyncEntry, kMaxServos> sync_entries_{};
   TelemetryRow row_{};
+  std::size_t extra_columns_ = 0;  // of opt_.telemetry_extra, when the telemetry is open
   int reads_per_tick_ = 0;
   int rr_next_ = 0;
 

@@ -41,38 +41,58 @@ int TelemetryWriter::IndexRing::pop() {
   return v;
 }
 
-std::string TelemetryWriter::header(int joints) {
+std::string TelemetryWriter::header(int joints, const std::vector<std::string>& extra_columns) {
   std::string h = "t";
   for (const char* name : {"goal", "pos", "speed", "load", "err"}) {
     for (int j = 1; j <= joints; ++j) h += "," + std::string(name) + std::to_string(j);
   }
   h += ",tick_us,late_us";
+  for (const auto& c : extra_columns) h += "," + c;
   return h;
 }
 
-std::unique_ptr<TelemetryWriter> TelemetryWriter::open(const std::string& path, int joints,
-                                                       bool lossless, std::string& error) {
+std::unique_ptr<TelemetryWriter> TelemetryWriter::open(
+    const std::string& path, int joints, bool lossless, std::string& error,
+    const std::vector<std::string>& extra_columns) {
   if (joints < 1 || joints > kMaxJoints) {
     error =
         "telemetry: " + std::to_string(joints) + " joints, at most " + std::to_string(kMaxJoints);
     return nullptr;
+  }
+  if (extra_columns.size() > static_cast<std::size_t>(kMaxExtraColumns)) {
+    error = "telemetry: " + std::to_string(extra_columns.size()) + " extra columns, at most " +
+            std::to_string(kMaxExtraColumns);
+    return nullptr;
+  }
+  for (const auto& c : extra_columns) {
+    if (c.empty() || c.find_first_of(",\n\r\"") != std::string::npos) {
+      error = "telemetry: bad extra column name '" + c + "'";
+      return nullptr;
+    }
   }
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) {
     error = "telemetry: cannot open " + path + ": " + std::strerror(errno);
     return nullptr;
   }
-  const std::string h = header(joints) + "\n";
+  const std::string h = header(joints, extra_columns) + "\n";
   if (std::fwrite(h.data(), 1, h.size(), f) != h.size()) {
     error = "telemetry: cannot write " + path + ": " + std::strerror(errno);
     std::fclose(f);
     return nullptr;
   }
-  return std::unique_ptr<TelemetryWriter>(new TelemetryWriter(f, path, joints, lossless));
+  return std::unique_ptr<TelemetryWriter>(
+      new TelemetryWriter(f, path, joints, static_cast<int>(extra_columns.size()), lossless));
 }
 
-TelemetryWriter::TelemetryWriter(std::FILE* f, std::string path, int joints, bool lossless)
-    : file_(f), path_(std::move(path)), joints_(joints), lossless_(lossless), chunks_(kChunks) {
+TelemetryWriter::TelemetryWriter(std::FILE* f, std::string path, int joints, int extra,
+                                 bool lossless)
+    : file_(f),
+      path_(std::move(path)),
+      joints_(joints),
+      extra_(extra),
+      lossless_(lossless),
+      chunks_(kChunks) {
   for (int i = 1; i < kChunks; ++i) {
     free_ring_.push(i);
     free_sem_.release();
@@ -139,6 +159,10 @@ void TelemetryWriter::append(const TelemetryRow& row) {
   p = put_fixed(p, end, row.tick_us, 1);
   *p++ = ',';
   p = put_fixed(p, end, row.late_us, 1);
+  for (std::size_t e = 0; e < static_cast<std::size_t>(extra_); ++e) {
+    *p++ = ',';
+    p = put_double(p, end, row.extra[e]);
+  }
   *p++ = '\n';
   c.used += static_cast<std::size_t>(p - begin);
   ++rows_;

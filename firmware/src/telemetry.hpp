@@ -1,9 +1,11 @@
 #pragma once
 // Telemetry CSV of `snake3 run`: one row per tick (issue 5, "The loop"):
-//   t,goal1..goalJ,pos1..posJ,speed1..speedJ,load1..loadJ,err1..errJ,tick_us,late_us
+//   t,goal1..goalJ,pos1..posJ,speed1..speedJ,load1..loadJ,err1..errJ,tick_us,late_us[,extra...]
 // t in s since the gait started (negative during the approach to the first pose), angles in
 // rad, speeds in rad/s, loads in N·m, error bytes as integers; an empty field is a servo not
-// read in that tick (round-robin feedback or a missing reply).
+// read in that tick (round-robin feedback or a missing reply). Extra columns (TelemetryExtra)
+// come after late_us, only when a backend provides them: the physics backend's
+// com_x_m,com_z_m (issue 7). The columns before them never change name or order.
 //
 // Real-time shape: append() runs inside the tick. It formats the row with std::to_chars into a
 // preallocated chunk (no allocation, no I/O); full chunks go to a writer thread through two
@@ -16,8 +18,10 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <semaphore>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -25,6 +29,16 @@
 namespace snake3::app {
 
 inline constexpr int kMaxJoints = 32;
+inline constexpr int kMaxExtraColumns = 4;
+
+// Columns a backend appends to every row, after late_us (sim.backend: physics: the body's CoM,
+// com_x_m,com_z_m). `sample` runs inside the tick, after the feedback reads, and fills one value
+// per column: it must not allocate, block or throw. No columns: no extra fields at all.
+struct TelemetryExtra {
+  std::vector<std::string> columns;  // at most kMaxExtraColumns
+  std::function<void(std::span<double>)> sample;
+  [[nodiscard]] bool empty() const { return columns.empty(); }
+};
 
 struct TelemetryRow {
   double t_s = 0;
@@ -36,14 +50,17 @@ struct TelemetryRow {
   std::array<bool, kMaxJoints> have_feedback{};  // false: pos/speed/load/err fields left empty
   double tick_us = 0;
   double late_us = 0;
+  std::array<double, kMaxExtraColumns> extra{};  // the TelemetryExtra columns, in their order
 };
 
 class TelemetryWriter {
  public:
   // Opens (truncates) `path` and writes the header. Returns nullptr and sets `error` when the
-  // file cannot be opened. `joints` in 1..kMaxJoints.
+  // file cannot be opened. `joints` in 1..kMaxJoints; `extra_columns` (appended after late_us)
+  // at most kMaxExtraColumns.
   static std::unique_ptr<TelemetryWriter> open(const std::string& path, int joints, bool lossless,
-                                               std::string& error);
+                                               std::string& error,
+                                               const std::vector<std::string>& extra_columns = {});
   ~TelemetryWriter();
   TelemetryWriter(const TelemetryWriter&) = delete;
   TelemetryWriter& operator=(const TelemetryWriter&) = delete;
@@ -57,14 +74,15 @@ class TelemetryWriter {
   [[nodiscard]] std::int64_t rows_dropped() const { return dropped_; }
   [[nodiscard]] const std::string& path() const { return path_; }
 
-  // The header line (without newline) for `joints` joints.
-  static std::string header(int joints);
+  // The header line (without newline) for `joints` joints and the extra columns.
+  static std::string header(int joints, const std::vector<std::string>& extra_columns = {});
 
  private:
   static constexpr std::size_t kChunkBytes = 64 * 1024;
   static constexpr int kChunks = 8;
-  // Upper bound of one formatted row: 5 numeric fields a joint at <= 24 chars + the rest.
-  static constexpr std::size_t kMaxRowBytes = kMaxJoints * 5 * 24 + 96;
+  // Upper bound of one formatted row: 5 numeric fields a joint at <= 24 chars, the extra
+  // columns at <= 24 chars, and the rest.
+  static constexpr std::size_t kMaxRowBytes = kMaxJoints * 5 * 24 + kMaxExtraColumns * 24 + 96;
 
   struct Chunk {
     std::array<char, kChunkBytes> bytes;
@@ -78,7 +96,7 @@ class TelemetryWriter {
     int pop();  // caller holds a semaphore count, so never empty
   };
 
-  TelemetryWriter(std::FILE* f, std::string path, int joints, bool lossless);
+  TelemetryWriter(std::FILE* f, std::string path, int joints, int extra, bool lossless);
   bool take_free_chunk(bool may_wait);
   void hand_over_current();
   void writer_main();
@@ -86,6 +104,7 @@ class TelemetryWriter {
   std::FILE* file_;
   std::string path_;
   int joints_;
+  int extra_;
   bool lossless_;
   std::vector<Chunk> chunks_;
   IndexRing filled_ring_, free_ring_;

@@ -28,10 +28,17 @@ target_compile_definitions(test_runtime_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT
 snake3_add_gtest(test_faults_sim SOURCES test_faults_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_faults_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The runtime on the physics-backed virtual bus (issue 7; only with MuJoCo).
+if(TARGET snake3_physics_bus)
+  snake3_add_gtest(test_physics_run SOURCES test_physics_run.cpp
+    LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+  target_compile_definitions(test_physics_run PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 # The real binaries as subprocesses, over a pty against dxl-sim.
 snake3_add_gtest(test_cli_pty SOURCES test_cli_pty.cpp LABELS integration TIMEOUT 300)
 target_compile_definitions(test_cli_pty PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
+  SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>"
+  SNAKE3_TEST_PHYSICS=$<TARGET_EXISTS:snake3_physics_bus>)
 add_dependencies(test_cli_pty snake3 dxl-sim)
 snake3_add_benchmark(bench_tick SOURCES bench_tick.cpp LIBS snake3_app snake3_hal_linux)
 if(TARGET bench_tick)

@@ -1,7 +1,8 @@
 // The real build/bin/snake3 as a subprocess: configuration and flag errors (exit 2 naming the
 // key or flag), and runs against build/bin/dxl-sim over a pty: the gait (exit 0, telemetry),
 // a missing servo (exit 5 naming it), a limit-breaking gait (exit 4, no goal ever on the wire:
-// dxl-sim --log), SIGINT (rest, exit 0), a silent servo and a vanishing bus (exit 3).
+// dxl-sim --log), SIGINT (rest, exit 0), a silent servo and a vanishing bus (exit 3). With
+// MuJoCo, `--sim` on sim.backend: physics (travel, CoM telemetry, determinism, overload).
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -9,7 +10,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -279,5 +282,114 @@ TEST(CliPty, SetBaudMovesEveryServoAndThePort) {
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("not answering at 57600"), std::string::npos) << r.err;
 }
+
+#if SNAKE3_TEST_PHYSICS
+// sim.backend: physics (issue 7), the real binary: `snake3 run --sim` crawls the MuJoCo body,
+// its summary prints the distance and the mean speed, the telemetry ends with the CoM path
+// (com_x_m, com_z_m), the same run twice writes the same telemetry, and a gait the planner
+// refuses, run with --no-plan-check, overloads the virtual servos: exit 3.
+std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream f(path);
+  for (std::string line; std::getline(f, line);) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) fields.push_back(x);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    rows.push_back(std::move(fields));
+  }
+  return rows;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  EXPECT_NE(it, header.end()) << "no column " << name;
+  return static_cast<std::size_t>(it - header.begin());
+}
+
+const std::string kPhysics = "sim.backend=physics";
+
+TEST(CliPhysics, RunOnPhysicsPrintsTravelAndSpeedAndTheTelemetryEndsWithTheCoMPath) {
+  const auto csv = tmp("physics.csv");
+  const auto r = run_snake3({"run", "--config", kConfig, "--sim", "--set", kPhysics, "--duration",
+                             "6", "--telemetry", csv},
+                            60s);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("finished"), std::string::npos) << r.out;
+  // "physics: CoM travelled 61.3 mm head first in 7.32 s simulated (mean 8.4 mm/s)"
+  const auto at = r.out.find("physics: CoM travelled ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  double mm = 0, s = 0, mean = 0;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at,
+                        "physics: CoM travelled %lf mm head first in %lf s simulated (mean %lf "
+                        "mm/s)",
+                        &mm, &s, &mean),
+            3)
+      << r.out;
+  EXPECT_GT(mm, 20.0);
+  EXPECT_GT(s, 6.0);
+  EXPECT_NEAR(mean, mm / s, 0.1);
+
+  const auto rows = csv_rows(csv);
+  ASSERT_GT(rows.size(), 600U);
+  const auto& h = rows[0];
+  ASSERT_GE(h.size(), 4U);
+  // The CoM columns come last; every column before them is the simple backend's.
+  EXPECT_EQ(h[h.size() - 4], "tick_us");
+  EXPECT_EQ(h[h.size() - 3], "late_us");
+  EXPECT_EQ(h[h.size() - 2], "com_x_m");
+  EXPECT_EQ(h[h.size() - 1], "com_z_m");
+  const std::size_t cx = column(h, "com_x_m");
+  const double x0 = std::stod(rows[1][cx]), x1 = std::stod(rows.back()[cx]);
+  // Head first (+x); the telemetry's travel is the summary's (the approach adds nothing: the
+  // body lies still while it straightens, to well under a millimetre).
+  EXPECT_GT(x1 - x0, 0.02);
+  EXPECT_NEAR((x1 - x0) * 1e3, mm, 1.0);
+  std::filesystem::remove(csv);
+}
+
+TEST(CliPhysics, TheSameRunTwiceWritesTheSameTelemetry) {
+  const auto a = tmp("physics-a.csv"), b = tmp("physics-b.csv");
+  for (const auto& csv : {a, b}) {
+    const auto r = run_snake3({"run", "--config", kConfig, "--sim", "--set", kPhysics, "--duration",
+                               "4", "--telemetry", csv},
+                              60s);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const auto ra = csv_rows(a), rb = csv_rows(b);
+  ASSERT_EQ(ra.size(), rb.size());
+  ASSERT_GT(ra.size(), 400U);
+  // Everything but the loop's timing columns (on the simulated clock they agree as well).
+  const std::size_t tick = column(ra[0], "tick_us"), late = column(ra[0], "late_us");
+  for (std::size_t k = 0; k < ra.size(); ++k) {
+    ASSERT_EQ(ra[k].size(), rb[k].size()) << "row " << k;
+    for (std::size_t i = 0; i < ra[k].size(); ++i) {
+      if (k > 0 && (i == tick || i == late)) continue;
+      ASSERT_EQ(ra[k][i], rb[k][i]) << "row " << k << " column " << ra[0][i];
+    }
+  }
+  std::filesystem::remove(a);
+  std::filesystem::remove(b);
+}
+
+// 0.6 kg links (a payload) at the shipped gait: the planner refuses it for torque (~4 N·m); the
+// physics needs more than 1.5 N·m too, and a virtual AX-12 trips its Overload alarm.
+TEST(CliPhysics, ARefusedGaitRunWithNoPlanCheckOverloadsTheServosAndIsExit3) {
+  const std::vector<std::string> gait = {"run",        "--config", kConfig, "--sim",
+                                         "--set",      kPhysics,   "--set", "robot.link_mass=0.6",
+                                         "--duration", "8"};
+  const auto refused = run_snake3(gait, 60s);
+  EXPECT_EQ(refused.code, 4) << refused.err;
+  EXPECT_NE(refused.err.find("N·m"), std::string::npos) << refused.err;
+  auto unchecked = gait;
+  unchecked.emplace_back("--no-plan-check");
+  const auto r = run_snake3(unchecked, 60s);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("--no-plan-check: the planner refuses"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("overload"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("fault (exit 3)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("physics: CoM travelled"), std::string::npos) << r.out;
+}
+#endif
 
 }  // namespace

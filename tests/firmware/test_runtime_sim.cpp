@@ -1,7 +1,8 @@
 // The firmware runtime in-process against sim::VirtualBus on its SimClock: the gait runs and
 // the telemetry matches the plan; EEPROM is written only where it differs; the tick neither
-// allocates nor throws; SIGINT brings the gait to rest, then hold/relax; round-robin feedback
-// when the wire budget does not fit.
+// allocates nor throws (also with extra telemetry columns, and on the physics backend with its
+// CoM columns); SIGINT brings the gait to rest, then hold/relax; --no-plan-check keeps the
+// joint-range refusal; round-robin feedback when the wire budget does not fit.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,6 +14,8 @@
 #include "sim_fixture.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/hal/direction_pin.hpp"
+#include "src/connection.hpp"
+#include "src/physics_run.hpp"
 #include "src/signals.hpp"
 
 // Counting global allocator: counts while armed on this thread. It allocates with malloc and
@@ -227,13 +230,9 @@ TEST(RuntimeSim, CalibrationOffsetAndDirectionMoveTheLimitsAndGoals) {
   EXPECT_LE(goal, 745);
 }
 
-TEST(RuntimeSim, TheTickNeitherAllocatesNorThrows) {
-  sim::VirtualBus vb(chain_1_to_8());
-  UncountedPort port(vb.port());
-  UncountedClock clock(vb.clock());
-  hal::NoDirectionPin pin;
-  const auto csv = temp_csv("runtime-alloc");
-  Robot robot(port, clock, pin, fum_config(), sim_options(10.0, csv));
+// Starts the robot, then runs 700 ticks counting every operator new of the firmware (the
+// simulator below the port and clock excepted) and any exception out of a tick.
+void expect_ticks_neither_allocate_nor_throw(Robot& robot) {
   ASSERT_TRUE(robot.open_and_check());
   ASSERT_TRUE(robot.configure_servos());
   ASSERT_TRUE(robot.plan_gait());
@@ -255,8 +254,60 @@ TEST(RuntimeSim, TheTickNeitherAllocatesNorThrows) {
   EXPECT_EQ(ticks, 700);
   EXPECT_EQ(g_allocs.load(), 0) << "allocations in " << ticks << " ticks";
   EXPECT_EQ(robot.finish(), 0);
+}
+
+TEST(RuntimeSim, TheTickNeitherAllocatesNorThrows) {
+  sim::VirtualBus vb(chain_1_to_8());
+  UncountedPort port(vb.port());
+  UncountedClock clock(vb.clock());
+  hal::NoDirectionPin pin;
+  const auto csv = temp_csv("runtime-alloc");
+  // With extra telemetry columns too (what a backend such as the physics one appends).
+  RunOptions opt = sim_options(10.0, csv);
+  int sampled = 0;
+  opt.telemetry_extra.columns = {"x1", "x2"};
+  opt.telemetry_extra.sample = [&sampled](std::span<double> out) {
+    out[0] = ++sampled;
+    out[1] = -sampled;
+  };
+  Robot robot(port, clock, pin, fum_config(), opt);
+  expect_ticks_neither_allocate_nor_throw(robot);
+  EXPECT_GE(sampled, 720);
+  const auto c = read_csv(csv);
+  ASSERT_GE(c.rows.size(), 720U);
+  EXPECT_EQ(c.header.back(), "x2");
+  EXPECT_EQ(c.rows[9][c.col("x1")], "10");
+  EXPECT_EQ(c.rows[9][c.col("x2")], "-10");
   std::filesystem::remove(csv);
 }
+
+#if defined(SNAKE3_HAVE_PHYSICS)
+// sim.backend: physics (issue 7): the CoM columns are sampled inside the tick, from the MuJoCo
+// world (its kinematics on its own buffers): still no allocation. The world steps inside the
+// simulated port and clock, below the firmware, like the rest of the simulator.
+TEST(RuntimeSim, TheTickOnThePhysicsBackendWithTheCoMColumnsNeitherAllocatesNorThrows) {
+  ParsedFlags flags;
+  flags.add("sim", "");
+  const auto cfg = fum_config({"sim.backend=physics"});
+  std::string error;
+  int code = 0;
+  auto conn = Connection::from_flags(flags, cfg, error, code);
+  ASSERT_TRUE(conn) << error;
+  UncountedPort port(conn->port());
+  UncountedClock clock(conn->clock());
+  const auto csv = temp_csv("runtime-alloc-physics");
+  RunOptions opt = sim_options(10.0, csv);
+  opt.port_path = conn->path();
+  opt.telemetry_extra = physics_telemetry(*conn);
+  ASSERT_EQ(opt.telemetry_extra.columns, (std::vector<std::string>{"com_x_m", "com_z_m"}));
+  Robot robot(port, clock, conn->pin(), cfg, opt);
+  expect_ticks_neither_allocate_nor_throw(robot);
+  const auto c = read_csv(csv);
+  ASSERT_GE(c.rows.size(), 720U);
+  EXPECT_FALSE(c.rows.back()[c.col("com_x_m")].empty());
+  std::filesystem::remove(csv);
+}
+#endif
 
 class SignalStop : public ::testing::TestWithParam<const char*> {};
 
@@ -293,6 +344,25 @@ TEST_P(SignalStop, SigintBringsTheGaitToRestWithinOneSecondThenAppliesThePolicy)
 }
 
 INSTANTIATE_TEST_SUITE_P(Policies, SignalStop, ::testing::Values("hold", "relax"));
+
+// `snake3 run --no-plan-check` skips the planner's refusal for torque, speed and stability only:
+// a gait outside the joint range is still refused before anything moves (exit 4), and with the
+// check skipped a gait that passes every limit runs exactly as with it.
+TEST(RuntimeSim, NoPlanCheckStillRefusesAGaitOutsideTheJointRange) {
+  sim::VirtualBus vb(chain_1_to_8());
+  hal::NoDirectionPin pin;
+  RunOptions opt = sim_options(4.0);
+  opt.plan_check = false;
+  Robot robot(vb.port(), vb.clock(), pin, fum_config({"gait.alpha=1.2"}), opt);
+  ASSERT_TRUE(robot.open_and_check());
+  ASSERT_TRUE(robot.configure_servos());
+  const auto st = robot.plan_gait();
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().exit_code, 4);
+  EXPECT_NE(st.error().message.find("joint_range_deg"), std::string::npos) << st.error().message;
+  Robot ok(vb.port(), vb.clock(), pin, fum_config(), opt);
+  EXPECT_EQ(ok.run(), 0);
+}
 
 TEST(RuntimeSim, FeedbackGoesRoundRobinWhenTheWireBudgetDoesNotFitThePeriod) {
   // 115 200 bps: the SYNC_WRITE is ~4.2 ms and one read ~1.7 ms: eight do not fit 10 ms.

@@ -54,6 +54,39 @@ TEST(Telemetry, RowsCarryValuesAndLeaveUnreadServosEmpty) {
   std::filesystem::remove(path);
 }
 
+TEST(Telemetry, ExtraColumnsComeAfterEveryOtherColumn) {
+  EXPECT_EQ(TelemetryWriter::header(1, {"com_x_m", "com_z_m"}),
+            "t,goal1,pos1,speed1,load1,err1,tick_us,late_us,com_x_m,com_z_m");
+  const auto path = temp_path("telemetry-extra");
+  std::string err;
+  auto w = TelemetryWriter::open(path, 1, true, err, {"com_x_m", "com_z_m"});
+  ASSERT_TRUE(w) << err;
+  TelemetryRow r;
+  r.t_s = 1.5;
+  r.goal_rad = {0.125};
+  r.have_feedback = {false};
+  r.tick_us = 100;
+  r.extra = {0.31415926, 0.02875};
+  w->append(r);
+  EXPECT_TRUE(w->close());
+  const auto lines = lines_of(path);
+  ASSERT_EQ(lines.size(), 2U);
+  EXPECT_EQ(lines[0], TelemetryWriter::header(1, {"com_x_m", "com_z_m"}));
+  EXPECT_EQ(lines[1], "1.5000,0.125,,,,,100.0,0.0,0.3141593,0.02875");
+  std::filesystem::remove(path);
+}
+
+TEST(Telemetry, BadExtraColumnsAreRefused) {
+  const auto path = temp_path("telemetry-extra-bad");
+  std::string err;
+  EXPECT_FALSE(TelemetryWriter::open(path, 1, true, err, {"a", "b", "c", "d", "e"}));
+  EXPECT_NE(err.find("extra columns"), std::string::npos) << err;
+  err.clear();
+  EXPECT_FALSE(TelemetryWriter::open(path, 1, true, err, {"a,b"}));
+  EXPECT_NE(err.find("a,b"), std::string::npos) << err;
+  std::filesystem::remove(path);
+}
+
 TEST(Telemetry, ManyChunksOfRowsAllArriveWholeAndInOrderOnDestruction) {
   const auto path = temp_path("telemetry-many");
   constexpr int kRows = 20000;  // several 64 KiB chunks through the writer thread

@@ -33,7 +33,6 @@ Result<std::unique_ptr<PhysicsLoadModel>, PhysicsError> PhysicsLoadModel::create
   m->servos_ = std::move(servos);
   m->chain_ = &chain;
   m->start_com_ = m->world_->com();
-  m->com_path_.reserve(60'000);  // 10 min of samples before a reallocation
   return m;
 }
 
@@ -94,11 +93,6 @@ void PhysicsLoadModel::back_drive(hal::Nanos t, std::span<const sim::JointState>
 
 void PhysicsLoadModel::loads(hal::Nanos /*t*/, std::span<const sim::JointState> chain,
                              std::span<double> load_nm) {
-  if (world_->time_s() + 1e-9 >= next_com_sample_s_) {
-    const Vec3 c = world_->com();
-    com_path_.push_back({world_->time_s(), c.x, c.z});
-    next_com_sample_s_ = world_->time_s() + 0.01;
-  }
   for (std::size_t i = 0; i < chain.size(); ++i) {
     const int j = joint_of(chain[i].id);
     load_nm[i] =

@@ -51,15 +51,11 @@ class PhysicsLoadModel final : public LoadModel {
              std::span<double> load_nm) override;
 
   [[nodiscard]] World& world() { return *world_; }
-  // Body CoM now and at the start (m): x forward (head first), z up.
+  // Body CoM now and at the start (m): x forward (head first), z up. com() neither allocates
+  // nor throws (snake3 run samples it every tick for the telemetry's com_x_m,com_z_m).
   [[nodiscard]] Vec3 com() { return world_->com(); }
   [[nodiscard]] const Vec3& start_com() const { return start_com_; }
   [[nodiscard]] double time_s() const { return world_->time_s(); }
-  // The body's CoM path, one sample every 10 ms of simulated time (the telemetry's companion).
-  struct ComSample {
-    double t_s = 0.0, x_m = 0.0, z_m = 0.0;
-  };
-  [[nodiscard]] const std::vector<ComSample>& com_path() const { return com_path_; }
 
  private:
   PhysicsLoadModel() = default;
@@ -69,8 +65,6 @@ class PhysicsLoadModel final : public LoadModel {
   std::vector<JointServo> servos_;
   Chain* chain_ = nullptr;
   Vec3 start_com_;
-  std::vector<ComSample> com_path_;
-  double next_com_sample_s_ = 0.0;
   hal::Nanos last_t_{0};
   bool started_ = false;
 };
