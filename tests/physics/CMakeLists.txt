@@ -19,4 +19,10 @@ endif()
 if(TARGET snake3_physics_bus AND TARGET snake3_gait AND TARGET snake3_dynamixel)
   snake3_add_benchmark(bench_physics SOURCES bench_physics.cpp
     LIBS snake3_physics_bus snake3_gait snake3_dynamixel)
+  # With the firmware in the loop (snake3 run --sim in-process) when the app is built too.
+  if(TARGET bench_physics AND TARGET snake3_app)
+    target_link_libraries(bench_physics PRIVATE snake3_app)
+    target_compile_definitions(bench_physics PRIVATE SNAKE3_BENCH_FIRMWARE=1
+      SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endif()
 endif()

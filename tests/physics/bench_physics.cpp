@@ -1,8 +1,12 @@
 // Speed of the physics backend: simulated seconds per wall second (Google Benchmark counters
 // "sim_s_per_s"), for the 9-link FUM Snake-3 (a) physics alone, goals from the trajectory at
-// 100 Hz, and (b) behind the virtual bus with the project's driver in the loop (a SYNC_WRITE of
-// eight goals and eight 6-byte READs every 10 ms tick, as the firmware's full feedback does).
+// 100 Hz, (b) behind the virtual bus with the project's driver in the loop (a SYNC_WRITE of
+// eight goals and eight 6-byte READs every 10 ms tick, as the firmware's full feedback does),
+// and (c) with the firmware in the loop: `snake3 run --sim` with sim.backend: physics in-process
+// (the Connection and Robot of the firmware: start-up, EEPROM check, plan, approach, the gait,
+// fault monitor and the CoM telemetry columns), configs/fum-snake3.yaml, 5 s of gait.
 #include <benchmark/benchmark.h>
+#include <spdlog/spdlog.h>
 
 #include <array>
 #include <cmath>
@@ -13,6 +17,14 @@
 #include "snake3/physics/physics_load_model.hpp"
 #include "snake3/physics/world.hpp"
 #include "snake3/sim/virtual_bus.hpp"
+#if SNAKE3_BENCH_FIRMWARE
+#include <filesystem>
+
+#include "config/config.hpp"
+#include "src/connection.hpp"
+#include "src/physics_run.hpp"
+#include "src/runtime.hpp"
+#endif
 
 namespace {
 
@@ -94,5 +106,54 @@ void BM_PhysicsBehindTheBus(benchmark::State& state) {
   state.counters["sim_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PhysicsBehindTheBus)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+#if SNAKE3_BENCH_FIRMWARE
+void BM_PhysicsWithTheFirmware(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::warn);
+  const std::vector<std::string> overrides = {"sim.backend=physics"};
+  auto cfg =
+      config::load_config(std::string(SNAKE3_SOURCE_DIR) + "/configs/fum-snake3.yaml", overrides);
+  if (!cfg) {
+    state.SkipWithError(cfg.error().describe().c_str());
+    return;
+  }
+  const auto csv = (std::filesystem::temp_directory_path() /
+                    ("bench-physics-fw-" + std::to_string(::getpid()) + ".csv"))
+                       .string();
+  double simulated = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    app::ParsedFlags flags;
+    flags.add("sim", "");
+    std::string error;
+    int code = 0;
+    auto conn = app::Connection::from_flags(flags, *cfg, error, code);
+    if (!conn || conn->physics() == nullptr) {
+      state.SkipWithError(error.c_str());
+      return;
+    }
+    app::RunOptions opt;
+    opt.port_path = conn->path();
+    opt.duration_s = 5.0;
+    opt.telemetry_path = csv;
+    opt.lossless_telemetry = true;
+    opt.realtime_priority = false;
+    opt.status_line = false;
+    opt.handle_signals = false;
+    opt.telemetry_extra = app::physics_telemetry(*conn);
+    state.ResumeTiming();
+    app::Robot robot(conn->port(), conn->clock(), conn->pin(), *cfg, opt);
+    if (robot.run() != 0) {
+      state.SkipWithError(robot.summary().outcome.c_str());
+      return;
+    }
+    // Everything the body lived through: start-up traffic, the approach, 5 s of gait.
+    simulated += conn->physics()->time_s();
+  }
+  std::filesystem::remove(csv);
+  state.counters["sim_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PhysicsWithTheFirmware)->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
 
 }  // namespace
