@@ -12,7 +12,7 @@
 # SNAKE3_DXL_SIM_ARGS: extra dxl-sim arguments; SNAKE3_RUN_CONFIG: the robot configuration.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mode=cross softfloat=0 duration=3
+mode=cross softfloat=0 duration=5  # >= 2 x gait.ramp (2 s in fum-snake3.yaml)
 while [ $# -gt 0 ]; do
   case "$1" in
     --bundle) mode=bundle ;;
@@ -74,8 +74,13 @@ echo "cross-sim-run: $mode snake3 against dxl-sim on $pty, $duration s of gait"
 rc=0
 # qemu 7.2 reads back 0 for any baud above 460800 on a tty: the firmware must not treat that as
 # an error (arm9-cross.md); the bus still carries data, which is what this run checks.
+# A pty is not a UART: on a loaded 2-core host (and doubly under emulation) its reader wakes
+# milliseconds late, so the reply margin and the missed-deadline budget are those of the pty
+# tests (tests/firmware/test_cli_pty.cpp); this run proves the bytes and the exit code, the
+# wire timing is proved by the host suite and on the board.
 /usr/bin/time -f '%M %e' -o "$work/time" "${runner[@]}" run --config "$config" --port "$pty" \
   --duration "$duration" --telemetry "$work/telemetry.csv" --no-rt \
+  --set bus.reply_margin_us=20000 --set loop.missed_deadline_budget=100000 \
   >"$work/stdout" 2>"$work/stderr" || rc=$?
 stop_sim
 cat "$work/stdout"
@@ -109,7 +114,10 @@ if [ "$softfloat" -eq 1 ]; then
   probe=build-cross/bin/snake3-softfloat-probe
   [ -x "$probe" ] || { echo "cross-sim-run: no $probe" >&2; exit 2; }
   start_sim
+  # The counting wrappers slow the emulated tick down: this run counts calls, not time, so the
+  # missed-deadline budget is lifted (a missed deadline would otherwise stop it as a fault).
   qemu-arm -cpu "$cpu" -L "$(sysroot)" "$probe" tick --config "$config" --port "$pty" \
-    --ticks 300 2>"$work/probe.err" || { cat "$work/probe.err" >&2; exit 1; }
+    --ticks 300 --set bus.reply_margin_us=20000 --set loop.missed_deadline_budget=100000 \
+    2>"$work/probe.err" || { cat "$work/probe.err" >&2; exit 1; }
   stop_sim
 fi

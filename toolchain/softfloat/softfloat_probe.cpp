@@ -170,7 +170,9 @@ int probe_tick(snake3::app::Args args, std::int64_t ticks, double budget) {
   opt.realtime_priority = false;
   opt.status_line = false;
   opt.handle_signals = false;
-  opt.duration_s = 3600;  // longer than the probe: every counted tick is a gait tick
+  // Longer than the probe (every counted tick is a gait tick), but no longer: planning the whole
+  // run is start-up work, and an hour of gait takes minutes to plan under qemu.
+  opt.duration_s = static_cast<double>(ticks) / cfg->loop.rate_hz + 2.0 * cfg->gait.ramp_s + 5.0;
   Robot robot(conn->port(), conn->clock(), conn->pin(), *cfg, opt);
   for (auto step : {&Robot::open_and_check, &Robot::configure_servos, &Robot::plan_gait,
                     &Robot::activate, &Robot::begin_loop}) {
