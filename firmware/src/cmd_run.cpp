@@ -108,6 +108,8 @@ int run_run(Args args) {
     std::fputs(format_summary(robot.summary(), robot.joints(), title).c_str(), stdout);
     std::fputs(physics_summary(*conn).c_str(), stdout);
     std::fflush(stdout);
+  } else if (rc == kExitOk && !robot.summary().outcome.empty()) {
+    std::printf("snake3 run: %s\n", robot.summary().outcome.c_str());  // a stop during start-up
   }
   return rc;
 }

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "config/gait_params.hpp"
+#include "exit_codes.hpp"
 #include "realtime.hpp"
 #include "signals.hpp"
 #include "snake3/dxl/control_table.hpp"
@@ -440,9 +441,10 @@ StartupStatus Robot::begin_loop() {
       spdlog::warn("{}", rt.message);
     }
   }
-  if (opt_.handle_signals) {
+  if (opt_.handle_signals && !signals_installed_) {
     clear_stop_requests();
-    if (!install_stop_signals()) spdlog::warn("cannot install SIGINT/SIGTERM handlers");
+    signals_installed_ = install_stop_signals();
+    if (!signals_installed_) spdlog::warn("cannot install SIGINT/SIGTERM handlers");
   }
   sched_.start();
   approach_t0_ = sched_.t0();
@@ -725,7 +727,10 @@ int Robot::finish() {
     leave_realtime(o);
     realtime_entered_ = false;
   }
-  if (opt_.handle_signals && loop_begun_) restore_stop_signals();
+  if (signals_installed_) {
+    restore_stop_signals();
+    signals_installed_ = false;
+  }
   const bool fault = monitor_.tripped();
   if (fault) {
     summary_.fault = monitor_.fault();
@@ -764,14 +769,40 @@ int Robot::finish() {
 }
 
 int Robot::run() {
+  // SIGINT/SIGTERM are caught from the first step, not only once the loop runs: planning a long
+  // gait takes seconds on the ARM9 (minutes under qemu), and the default action would kill the
+  // process mid start-up, possibly between torque on and the loop. A stop before torque on ends
+  // the start-up there (exit 0, the servos never powered); one after it is seen by the loop's
+  // first tick, which brings the robot to rest as always.
+  if (opt_.handle_signals) {
+    clear_stop_requests();
+    signals_installed_ = install_stop_signals();
+    if (!signals_installed_) spdlog::warn("cannot install SIGINT/SIGTERM handlers");
+  }
+  auto end_startup = [&](int rc) {
+    if (signals_installed_) {
+      restore_stop_signals();
+      signals_installed_ = false;
+    }
+    return summary_.exit_code = rc;
+  };
   auto step = [&](StartupStatus st) {
     if (!st) spdlog::error("{}", st.error().message);
     return st ? 0 : st.error().exit_code;
   };
-  if (int rc = step(open_and_check())) return summary_.exit_code = rc;
-  if (int rc = step(configure_servos())) return summary_.exit_code = rc;
-  if (int rc = step(plan_gait())) return summary_.exit_code = rc;
-  if (int rc = step(activate())) return summary_.exit_code = rc;
+  auto stopped_before_torque = [&] {
+    if (!signals_installed_ || stop_requests() == 0) return false;
+    summary_.outcome = "stopped by signal during start-up, torque never enabled";
+    spdlog::info("stop signal during start-up: torque was never enabled");
+    return true;
+  };
+  if (int rc = step(open_and_check())) return end_startup(rc);
+  if (stopped_before_torque()) return end_startup(kExitOk);
+  if (int rc = step(configure_servos())) return end_startup(rc);
+  if (stopped_before_torque()) return end_startup(kExitOk);
+  if (int rc = step(plan_gait())) return end_startup(rc);
+  if (stopped_before_torque()) return end_startup(kExitOk);
+  if (int rc = step(activate())) return end_startup(rc);
   if (int rc = step(begin_loop())) {
     (void)finish();
     return summary_.exit_code = rc;

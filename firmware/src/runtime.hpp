@@ -184,6 +184,7 @@ class Robot {
   Phase phase_ = Phase::kApproach;
   bool stop_requested_ = false;
   bool loop_begun_ = false;
+  bool signals_installed_ = false;  // our SIGINT/SIGTERM handlers are in place
   int signals_seen_ = 0;
   hal::Nanos approach_t0_{0};
   double approach_s_ = 0;

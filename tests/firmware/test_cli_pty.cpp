@@ -240,17 +240,55 @@ TEST(CliPty, ALimitBreakingGaitIsExit4AndNoGoalIsEverSent) {
   std::filesystem::remove(log);
 }
 
+// Waits until the child's stderr holds `text` (true) or the timeout passes (false).
+bool wait_for_log(const Child& c, const std::string& text, std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (slurp(c.err).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return false;
+}
+
 TEST(CliPty, SigintBringsTheGaitToRestAndExits0) {
   DxlSim sim({"--ids", "1-8", "--wire-timing"}, "sim-sigint");
   Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
            kLatenessBudget, "--duration", "60", "--no-rt"},
           "snake3-sigint");
-  std::this_thread::sleep_for(3s);
+  // Start-up (planning 60 s of gait) takes seconds under qemu: signal once the loop runs.
+  ASSERT_TRUE(wait_for_log(c, "approach to the first pose", 120s)) << slurp(c.err);
+  std::this_thread::sleep_for(1s);
   c.signal(SIGINT);
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(c.wait(10s), 0) << slurp(c.err);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
   EXPECT_NE(slurp(c.out).find("stopped by signal"), std::string::npos) << slurp(c.out);
+}
+
+// A stop signal during start-up (here: while 200 s of gait are being planned, after the EEPROM
+// writes) ends the run there with exit 0, and torque is never enabled (no write of 1 to
+// Torque Enable, address 24, reaches the bus).
+TEST(CliPty, SigintDuringStartUpExits0AndNeverEnablesTorque) {
+  const auto log = tmp("sigint-startup.log");
+  {
+    DxlSim sim({"--ids", "1-8", "--log", log}, "sim-sigint-startup");
+    Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
+             kLatenessBudget, "--duration", "200", "--no-rt"},
+            "snake3-sigint-startup");
+    ASSERT_TRUE(wait_for_log(c, "servos configured", 60s)) << slurp(c.err);
+    c.signal(SIGINT);
+    EXPECT_EQ(c.wait(120s), 0) << slurp(c.err);
+    EXPECT_NE(slurp(c.out).find("stopped by signal during start-up"), std::string::npos)
+        << slurp(c.out) << slurp(c.err);
+    EXPECT_EQ(slurp(c.err).find("torque on"), std::string::npos) << slurp(c.err);
+  }
+  const auto text = slurp(log);
+  EXPECT_NE(text.find("PING"), std::string::npos) << "the log recorded the start-up";
+  // Torque on is one SYNC_WRITE to address 24 (or a WRITE of 01 there): neither is in the log.
+  EXPECT_EQ(text.find("addr=24 len="), std::string::npos) << text;
+  EXPECT_EQ(text.find("addr=24 data=01"), std::string::npos) << text;
+  EXPECT_EQ(text.find("addr=30"), std::string::npos) << "a goal write reached the bus";
+  std::filesystem::remove(log);
 }
 
 TEST(CliPty, ASilentServoIsExit3NamingItAndTheTime) {
