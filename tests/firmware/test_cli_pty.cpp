@@ -428,6 +428,25 @@ TEST(CliPhysics, ARefusedGaitRunWithNoPlanCheckOverloadsTheServosAndIsExit3) {
   EXPECT_NE(r.out.find("fault (exit 3)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("physics: CoM travelled"), std::string::npos) << r.out;
 }
+
+// dxl-sim --physics (the pty daemon with the MuJoCo body, stepped to its monotonic clock) and the
+// real firmware over the pty: the one-wave wide-winding gait (refused for stability) that the
+// simple load model carries without a fault overloads servo 4 of the physical body: exit 3.
+TEST(CliPhysics, OverAPtyThePhysicsDaemonOverloadsARefusedGaitTheSimpleModelCarries) {
+  const std::vector<std::string> gait = {
+      "--set", "gait.kn=1", "--set", "gait.alpha=1.4", "--duration", "8", "--no-plan-check"};
+  std::vector<std::string> simple = {"run", "--config", kConfig, "--sim"};
+  simple.insert(simple.end(), gait.begin(), gait.end());
+  const auto s = run_snake3(simple, 60s);
+  EXPECT_EQ(s.code, 0) << s.err;
+  DxlSim sim({"--ids", "1-8", "--physics", kConfig}, "sim-physics");
+  std::vector<std::string> pty = {"run",   "--config", kConfig, "--port",        sim.pty,
+                                  "--set", kPtyMargin, "--set", kLatenessBudget, "--no-rt"};
+  pty.insert(pty.end(), gait.begin(), gait.end());
+  const auto r = run_snake3(pty, 60s);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("overload"), std::string::npos) << r.err;
+}
 #endif
 
 }  // namespace
