@@ -17,28 +17,4 @@ packages=(
   ccache                       # the cross build is the slowest job: CI reuses its objects
 )
 
-missing=()
-for p in "${packages[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
-done
-
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-cross-deps: all ${#packages[@]} packages present"
-  exit 0
-fi
-
-sudo=""
-if [ "$(id -u)" -ne 0 ]; then
-  command -v sudo >/dev/null || {
-    echo "install-cross-deps: need root or sudo to install: ${missing[*]}" >&2
-    exit 1
-  }
-  sudo="sudo"
-fi
-echo "install-cross-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get -o DPkg::Lock::Timeout=600 update -q
-$sudo apt-get -o DPkg::Lock::Timeout=600 install -y -q --no-install-recommends "${missing[@]}"
-echo "install-cross-deps: done"
+exec "$(dirname "$0")/apt-install.sh" install-cross-deps "${packages[@]}"
