@@ -5,6 +5,7 @@
 
 #include <numbers>
 
+#include "gait_fixtures.hpp"
 #include "snake3/gait/locomotion.hpp"
 #include "snake3/gait/plan.hpp"
 
@@ -12,23 +13,12 @@ namespace snake3::gait {
 namespace {
 
 RobotParams robot_for(int n) {
-  return n == 16 ? RobotParams::uniform_rods(16, 0.1, 0.1)
-                 : RobotParams::uniform_rods(n, 0.670 / n, 1.4 / n);
-}
-
-GaitParams table1_gait() {
-  GaitParams g;
-  g.alpha_rad = std::numbers::pi / 6;
-  g.kn = 2;
-  g.profile = Profile::kPaper;
-  g.duration_s = 20;
-  g.accel_mps2 = 0.0625;
-  return g;
+  return n == 16 ? testing::table1_robot() : RobotParams::uniform_rods(n, 0.670 / n, 1.4 / n);
 }
 
 void BM_TrajectorySample(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const Trajectory tr(robot_for(n), table1_gait());
+  const Trajectory tr(robot_for(n), testing::table1_gait());
   JointSample js;
   double t = 0;
   for (auto _ : state) {
@@ -43,7 +33,7 @@ BENCHMARK(BM_TrajectorySample)->Arg(9)->Arg(16);
 void BM_SampleWithInverseDynamics(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const RobotParams r = robot_for(n);
-  const Trajectory tr(r, table1_gait());
+  const Trajectory tr(r, testing::table1_gait());
   Locomotion loco(r, ContactParams{});
   JointSample js;
   BodySample b;
@@ -66,7 +56,7 @@ void BM_PlanTable1At1kHz(benchmark::State& state) {
   Limits l;
   l.max_torque_nm = 5;  // the Table 1 body needs about 3 N m: plan without a refusal search
   for (auto _ : state) {
-    PlanResult p = plan(r, table1_gait(), ContactParams{}, l, 1000);
+    PlanResult p = plan(r, testing::table1_gait(), ContactParams{}, l, 1000);
     benchmark::DoNotOptimize(p.plan.size());
   }
 }

@@ -11,45 +11,19 @@
 #include <numbers>
 #include <vector>
 
+#include "gait_fixtures.hpp"
 #include "snake3/gait/locomotion.hpp"
 
 namespace snake3::gait {
 namespace {
+
+using namespace testing;
 
 using std::size_t;
 size_t us(int i) {
   return static_cast<size_t>(i);
 }
 constexpr double kPi = std::numbers::pi;
-
-RobotParams table1_robot() {
-  return RobotParams::uniform_rods(16, 0.1, 0.1);
-}
-RobotParams fum_robot() {
-  return RobotParams::uniform_rods(9, 0.670 / 9, 1.4 / 9);
-}
-
-GaitParams table1_gait() {
-  GaitParams g;
-  g.alpha_rad = kPi / 6;
-  g.kn = 2;
-  g.body_length_m = 1.6;
-  g.profile = Profile::kPaper;
-  g.duration_s = 20;
-  g.accel_mps2 = 0.0625;
-  return g;
-}
-
-GaitParams fum_continuous() {
-  GaitParams g;
-  g.alpha_rad = kPi / 6;
-  g.kn = 2;
-  g.profile = Profile::kContinuous;
-  g.duration_s = 12;
-  g.wave_speed_mps = 0.05;
-  g.ramp_s = 2;
-  return g;
-}
 
 // Runs a gait at `rate_hz` and hands every sample to `visit`.
 template <class Visit>
@@ -123,7 +97,7 @@ TEST(Locomotion, EnergyBalance) {
   const double rate = 5000;
   std::vector<double> energy, power, t, ext;
   std::vector<long> key;
-  run(r, fum_continuous(), ContactParams{}, rate, 4,
+  run(r, fum_gait(), ContactParams{}, rate, 4,
       [&](const JointSample& js, const BodySample& b, const Locomotion& loco) {
         double p = 0;
         for (int k = 0; k < 8; ++k) p += b.tau_nm[us(k)] * js.dphi_radps[us(k)];
@@ -187,7 +161,7 @@ TEST(Locomotion, CoulombFrictionWithSticking) {
 // s-dot > 0 crawls head first (toward -x in the paper's frame); reversing the wave reverses it.
 TEST(Locomotion, PositiveWaveSpeedCrawlsHeadFirst) {
   for (double v : {0.05, -0.05}) {
-    GaitParams g = fum_continuous();
+    GaitParams g = fum_gait();
     g.wave_speed_mps = v;
     double x0 = 0, x1 = 0;
     run(fum_robot(), g, ContactParams{}, 100, 12,
@@ -327,7 +301,7 @@ TEST(Locomotion, Fig14ComHeightOscillatesBelowTwoWaves) {
 TEST(Locomotion, Deterministic) {
   std::vector<double> a, b;
   for (auto* v : {&a, &b}) {
-    run(fum_robot(), fum_continuous(), ContactParams{}, 100, 12,
+    run(fum_robot(), fum_gait(), ContactParams{}, 100, 12,
         [&](const JointSample&, const BodySample& s, const Locomotion&) {
           v->push_back(s.tau_nm[3]);
           v->push_back(s.q.rb_m.x);

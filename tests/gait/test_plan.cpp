@@ -8,30 +8,18 @@
 #include <numbers>
 #include <regex>
 
+#include "gait_fixtures.hpp"
 #include "snake3/gait/plan.hpp"
 
 namespace snake3::gait {
 namespace {
 
+using namespace testing;
+
 using std::size_t;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = 180 / kPi;
 constexpr double kRate = 100;
-
-RobotParams fum() {
-  return RobotParams::uniform_rods(9, 0.670 / 9, 1.4 / 9);
-}
-
-GaitParams fum_gait() {
-  GaitParams g;
-  g.alpha_rad = kPi / 6;
-  g.kn = 2;
-  g.profile = Profile::kContinuous;
-  g.duration_s = 12;
-  g.wave_speed_mps = 0.05;
-  g.ramp_s = 2;
-  return g;
-}
 
 double peak_of(const Plan& p, double JointPeak::*field) {
   double m = 0;
@@ -40,7 +28,7 @@ double peak_of(const Plan& p, double JointPeak::*field) {
 }
 
 TEST(Plan, AcceptsTheRobotsDefaultGaitAndReportsPeaks) {
-  const PlanResult r = plan(fum(), fum_gait(), ContactParams{}, Limits{}, kRate);
+  const PlanResult r = plan(fum_robot(), fum_gait(), ContactParams{}, Limits{}, kRate);
   ASSERT_FALSE(r.violation.has_value()) << r.violation->describe();
   const Plan& p = r.plan;
   EXPECT_EQ(p.size(), 1201u);
@@ -79,7 +67,7 @@ struct Case {
 };
 
 TEST(Plan, EachLimitRefusesJustBeyondAndAcceptsJustInside) {
-  const Plan base = plan(fum(), fum_gait(), ContactParams{}, Limits{}, kRate).plan;
+  const Plan base = plan(fum_robot(), fum_gait(), ContactParams{}, Limits{}, kRate).plan;
   const Case cases[] = {
       {Violation::Kind::kJointRange, &JointPeak::angle_rad,
        [](Limits& l, double v, double f) { l.joint_range_deg = 2 * v * kDeg * f; }},
@@ -98,9 +86,9 @@ TEST(Plan, EachLimitRefusesJustBeyondAndAcceptsJustInside) {
     Limits inside, beyond;
     c.set(inside, v, 1.001);
     c.set(beyond, v, 0.999);
-    const PlanResult ok = plan(fum(), fum_gait(), ContactParams{}, inside, kRate);
+    const PlanResult ok = plan(fum_robot(), fum_gait(), ContactParams{}, inside, kRate);
     EXPECT_FALSE(ok.violation.has_value()) << ok.violation->describe();
-    const PlanResult no = plan(fum(), fum_gait(), ContactParams{}, beyond, kRate);
+    const PlanResult no = plan(fum_robot(), fum_gait(), ContactParams{}, beyond, kRate);
     ASSERT_TRUE(no.violation.has_value());
     EXPECT_EQ(no.violation->kind, c.kind) << no.violation->describe();
     EXPECT_GE(no.violation->joint, 1);
@@ -117,7 +105,7 @@ TEST(Plan, TorqueRefusalMessageAndItsFixPasses) {
   GaitParams g = fum_gait();
   ContactParams c;
   c.rule = SupportRule::kMinimumNorm;
-  const PlanResult r = plan(fum(), g, c, l, kRate);
+  const PlanResult r = plan(fum_robot(), g, c, l, kRate);
   ASSERT_TRUE(r.violation.has_value());
   const Violation& v = *r.violation;
   const std::string msg = v.describe();
@@ -129,7 +117,7 @@ TEST(Plan, TorqueRefusalMessageAndItsFixPasses) {
   EXPECT_LT(v.fix_alpha_rad, g.alpha_rad);
   EXPECT_NE(msg.find("reduce gait.alpha below"), std::string::npos) << msg;
   g.alpha_rad = v.fix_alpha_rad;
-  EXPECT_FALSE(first_violation(fum(), g, c, l, kRate).has_value());
+  EXPECT_FALSE(first_violation(fum_robot(), g, c, l, kRate).has_value());
 }
 
 TEST(Plan, SpeedRefusalSuggestsASlowerWaveThatPasses) {
@@ -138,7 +126,7 @@ TEST(Plan, SpeedRefusalSuggestsASlowerWaveThatPasses) {
   g.wave_speed_mps = 0.3;  // about 4.2 rad/s = 240 deg/s at the joints
   l.max_joint_speed_dps = 200;
   l.max_torque_nm = 10;
-  const PlanResult r = plan(fum(), g, ContactParams{}, l, kRate);
+  const PlanResult r = plan(fum_robot(), g, ContactParams{}, l, kRate);
   ASSERT_TRUE(r.violation.has_value());
   const Violation& v = *r.violation;
   EXPECT_EQ(v.kind, Violation::Kind::kJointSpeed);
@@ -149,9 +137,9 @@ TEST(Plan, SpeedRefusalSuggestsASlowerWaveThatPasses) {
   EXPECT_NE(v.describe().find("gait.wave_speed below"), std::string::npos) << v.describe();
   // Joint speed scales with the wave speed: 0.3 * 200 / peak.
   g.wave_speed_mps = v.fix_wave;
-  EXPECT_FALSE(first_violation(fum(), g, ContactParams{}, l, kRate).has_value());
+  EXPECT_FALSE(first_violation(fum_robot(), g, ContactParams{}, l, kRate).has_value());
   g.wave_speed_mps = v.fix_wave * 1.01;
-  EXPECT_TRUE(first_violation(fum(), g, ContactParams{}, l, kRate).has_value());
+  EXPECT_TRUE(first_violation(fum_robot(), g, ContactParams{}, l, kRate).has_value());
 }
 
 // A joint-speed peak in the start ramp (driven by the envelope's rate) is fixed by a longer
@@ -163,20 +151,20 @@ TEST(Plan, RampSpeedRefusalSuggestsALongerRamp) {
   GaitParams g = fum_gait();
   g.wave_speed_mps = 0.02;  // cruise: about 16.6 deg/s, well inside
   g.ramp_s = 0.5;           // the ramp alone drives the joints faster than 38 deg/s
-  const PlanResult r = plan(fum(), g, ContactParams{}, l, kRate);
+  const PlanResult r = plan(fum_robot(), g, ContactParams{}, l, kRate);
   ASSERT_TRUE(r.violation.has_value());
   EXPECT_EQ(r.violation->kind, Violation::Kind::kJointSpeed);
   ASSERT_GT(r.violation->fix_ramp_s, 0.5) << r.violation->describe();
   EXPECT_NE(r.violation->describe().find("lengthen gait.ramp above"), std::string::npos);
   g.ramp_s = r.violation->fix_ramp_s;
-  EXPECT_FALSE(first_violation(fum(), g, ContactParams{}, l, kRate).has_value());
+  EXPECT_FALSE(first_violation(fum_robot(), g, ContactParams{}, l, kRate).has_value());
 }
 
 TEST(Plan, RangeRefusalFixIsAlphaOnly) {
   Limits l;
   l.joint_range_deg = 60;  // +-30 deg; the gait bends 38.6 deg
   l.max_torque_nm = 10;
-  const PlanResult r = plan(fum(), fum_gait(), ContactParams{}, l, kRate);
+  const PlanResult r = plan(fum_robot(), fum_gait(), ContactParams{}, l, kRate);
   ASSERT_TRUE(r.violation.has_value());
   EXPECT_EQ(r.violation->kind, Violation::Kind::kJointRange);
   EXPECT_EQ(r.violation->fix_wave, 0);
@@ -215,8 +203,8 @@ TEST(Plan, ForeverGaitHorizon) {
   GaitParams g = fum_gait();
   g.duration_s = 0;
   const double period = (0.670 / 2) / 0.05;
-  EXPECT_NEAR(plan_horizon_s(fum(), g), 4 + 2 * period, 1e-12);
-  const PlanResult r = plan(fum(), g, ContactParams{}, Limits{}, kRate);
+  EXPECT_NEAR(plan_horizon_s(fum_robot(), g), 4 + 2 * period, 1e-12);
+  const PlanResult r = plan(fum_robot(), g, ContactParams{}, Limits{}, kRate);
   ASSERT_FALSE(r.violation.has_value());
   const size_t last = r.plan.size() - 1;
   for (int j = 0; j < 8; ++j) {

@@ -7,40 +7,21 @@
 #include <cstddef>
 #include <numbers>
 
+#include "gait_fixtures.hpp"
 #include "snake3/gait/trajectory.hpp"
 
 namespace snake3::gait {
 namespace {
 
+using namespace testing;
+
 constexpr double kPi = std::numbers::pi;
-
-GaitParams paper_gait() {
-  GaitParams g;
-  g.alpha_rad = kPi / 6;
-  g.kn = 2;
-  g.body_length_m = 1.6;
-  g.profile = Profile::kPaper;
-  g.duration_s = 20;
-  g.accel_mps2 = 0.0625;
-  return g;
-}
-
-GaitParams continuous_gait() {
-  GaitParams g;
-  g.alpha_rad = 0.5;
-  g.kn = 2;
-  g.profile = Profile::kContinuous;
-  g.duration_s = 12;
-  g.wave_speed_mps = 0.05;
-  g.ramp_s = 2;
-  return g;
-}
 
 // Eq. 3 with its typo corrected (sin(K_n pi / n), not sin(K_n pi / L)) is the closed form of
 // eq. 2 for equal links.
 TEST(Trajectory, MatchesCorrectedEq3ForEqualLinks) {
   const RobotParams r = RobotParams::uniform_rods(16, 0.1, 0.1);
-  const GaitParams g = paper_gait();
+  const GaitParams g = table1_gait();
   const Trajectory tr(r, g);
   JointSample js;
   for (double t : {0.0, 1.3, 7.7, 19.2}) {
@@ -60,7 +41,7 @@ TEST(Trajectory, MatchesCorrectedEq3ForEqualLinks) {
 TEST(Trajectory, IsTheIntegralOfTheCurvatureEq2) {
   RobotParams r = RobotParams::uniform_rods(5, 0.1, 0.1);
   r.link_length_m = {0.08, 0.12, 0.1, 0.15, 0.05};
-  GaitParams g = paper_gait();
+  GaitParams g = table1_gait();
   g.body_length_m = 0;  // = 0.5 m
   const Trajectory tr(r, g);
   JointSample js;
@@ -104,13 +85,13 @@ void expect_derivatives(const Trajectory& tr, double t, double stop_t, double ra
 }
 
 TEST(Trajectory, DerivativesMatchFiniteDifferencesPaperProfile) {
-  const Trajectory tr(RobotParams::uniform_rods(16, 0.1, 0.1), paper_gait());
+  const Trajectory tr(RobotParams::uniform_rods(16, 0.1, 0.1), table1_gait());
   for (double t : {0.7, 1.5, 3.3, 10.0, 18.4, 19.6})
     expect_derivatives(tr, t, Trajectory::kNever, 1);
 }
 
 TEST(Trajectory, DerivativesMatchFiniteDifferencesContinuousAndStop) {
-  const Trajectory tr(RobotParams::uniform_rods(9, 0.0744, 0.1556), continuous_gait());
+  const Trajectory tr(RobotParams::uniform_rods(9, 0.0744, 0.1556), fum_gait(0.5));
   for (double t : {0.3, 1.0, 1.9, 5.0, 10.5, 11.7})
     expect_derivatives(tr, t, Trajectory::kNever, 1);
   for (double t : {6.2, 6.9, 7.4}) expect_derivatives(tr, t, 6.0, 1.5);
@@ -135,7 +116,7 @@ TEST(Trajectory, PaperProfileEq49) {
 // Continuous profile: the body starts and ends straight and at rest, with no step in angle,
 // speed or acceleration (the smoothstep's first two derivatives vanish at the ends).
 TEST(Trajectory, ContinuousStartsAndStopsWithoutJerk) {
-  const GaitParams g = continuous_gait();
+  const GaitParams g = fum_gait(0.5);
   const Trajectory tr(RobotParams::uniform_rods(9, 0.0744, 0.1556), g);
   JointSample js;
   for (double t : {0.0, g.duration_s, g.duration_s + 3}) {
@@ -157,7 +138,7 @@ TEST(Trajectory, ContinuousStartsAndStopsWithoutJerk) {
 // A stop request ramps the amplitude to zero; after the ramp every joint is straight and still,
 // and before the request the motion is unchanged.
 TEST(Trajectory, StopRequestBringsTheBodyToRest) {
-  GaitParams g = continuous_gait();
+  GaitParams g = fum_gait(0.5);
   g.duration_s = 0;  // forever
   Trajectory tr(RobotParams::uniform_rods(9, 0.0744, 0.1556), g);
   EXPECT_EQ(tr.end_time_s(), Trajectory::kNever);
@@ -185,7 +166,7 @@ TEST(Trajectory, StopRequestBringsTheBodyToRest) {
 // the head (the head-first direct wave; see docs/paper-corrections.md, "Direction").
 TEST(Trajectory, WaveTravelsTailToHeadForPositiveWaveSpeed) {
   const RobotParams r = RobotParams::uniform_rods(16, 0.1, 0.1);
-  GaitParams g = continuous_gait();
+  GaitParams g = fum_gait(0.5);
   g.duration_s = 0;
   const Trajectory tr(r, g);
   JointSample a, b;
@@ -210,7 +191,7 @@ TEST(Params, ValidationNamesTheField) {
   r.link_mass_kg[3] = -1;
   ASSERT_TRUE(validate(r).has_value());
   EXPECT_NE(validate(r)->find("robot.link_mass[4]"), std::string::npos);
-  GaitParams g = continuous_gait();
+  GaitParams g = fum_gait(0.5);
   g.kn = 0;
   EXPECT_NE(validate(RobotParams::uniform_rods(9, 0.07, 0.1), g)->find("gait.kn"),
             std::string::npos);
