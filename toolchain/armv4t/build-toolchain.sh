@@ -19,7 +19,7 @@
 #   --force STAGE  delete STAGE's stamp and every later one, then build
 set -euo pipefail
 
-readonly STAGES=(sources headers binutils gcc1 uclibc gcc2 gcc2libs verify)
+readonly STAGES=(sources headers binutils gcc1 uclibc gcc2 gcc2libs specs verify)
 
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=toolchain/armv4t/env.sh
@@ -280,6 +280,47 @@ stage_gcc2libs() {
   gcc_skip_texi "${BUILD}/gcc2"
   "${NICE[@]}" make MAKEINFO=true install-gcc install-target-libgcc \
     install-target-libstdc++-v3 install-target-libatomic
+}
+
+stage_specs() {
+  # uClibc-ng >= 1.0.32 has libpthread merged into libc (libpthread.a is an empty archive), but
+  # libstdc++'s gthr-posix.h still calls pthread_* through weak references, as for an old glibc.
+  # In a static link a weak reference pulls no archive member: std::thread::join() is linked
+  # with its pthread_join call turned into a nop and "fails" with the thread handle as its error
+  # code (measured: "terminate called ... std::system_error: Unknown error 1073734480"). So the
+  # driver's specs make every static link require the pthread functions libstdc++ uses; the
+  # members come from libc.a, the cost is a few KiB. Installed as the compiler's own `specs`
+  # file, read before the built-in specs, so no project needs a flag for it.
+  local gcc="${SNAKE3_ARMV4T_PREFIX}/bin/${SNAKE3_ARMV4T_TARGET}-gcc"
+  local libc="${SNAKE3_ARMV4T_SYSROOT}/usr/lib/libc.a"
+  local dir s defined syms=()
+  dir="$(dirname "$("${gcc}" -print-libgcc-file-name)")"
+  rm -f "${dir}/specs"
+  # Read once (a `nm | grep -q` pipe fails under pipefail when grep stops early).
+  defined="$("${SNAKE3_ARMV4T_TARGET}-nm" "${libc}" 2>/dev/null | awk '$2 == "T" || $2 == "W" { print $3 }')"
+  for s in pthread_once pthread_getspecific pthread_setspecific pthread_create pthread_join \
+    pthread_equal pthread_self pthread_detach pthread_cancel sched_yield pthread_mutex_lock \
+    pthread_mutex_trylock pthread_mutex_timedlock pthread_mutex_unlock pthread_mutex_init \
+    pthread_mutex_destroy pthread_cond_init pthread_cond_broadcast pthread_cond_signal \
+    pthread_cond_wait pthread_cond_timedwait pthread_cond_destroy pthread_key_create \
+    pthread_key_delete pthread_mutexattr_init pthread_mutexattr_settype \
+    pthread_mutexattr_destroy pthread_cond_clockwait pthread_mutex_clocklock \
+    pthread_rwlock_rdlock pthread_rwlock_tryrdlock pthread_rwlock_timedrdlock \
+    pthread_rwlock_wrlock pthread_rwlock_trywrlock pthread_rwlock_timedwrlock \
+    pthread_rwlock_unlock; do
+    # Only what libc.a defines (gthr-posix.h tests the clock* ones for null at run time).
+    if grep -qx "${s}" <<<"${defined}"; then
+      syms+=("-u ${s}")
+    else
+      echo "specs: ${s} not in libc.a, left weak"
+    fi
+  done
+  "${gcc}" -dumpspecs | awk -v add="%{static|static-pie:${syms[*]}}" '
+    { print }
+    /^\*link:$/ { getline; print $0 " " add }' >"${dir}/specs.new"
+  grep -q -- "-u pthread_join" "${dir}/specs.new"
+  mv "${dir}/specs.new" "${dir}/specs"
+  echo "specs: ${dir}/specs, ${#syms[@]} pthread functions required in static links"
 }
 
 stage_verify() {
