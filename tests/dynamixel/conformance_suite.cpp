@@ -297,6 +297,7 @@ RunReport run_on_port(hal::SerialPort& port, hal::Clock& clock, const RunOptions
   hal::NoDirectionPin pin;
   dxl::BusOptions bus_options;
   bus_options.echo = options.echo;
+  bus_options.reply_margin = options.reply_margin;
   bus_options.retries = 0;  // one exchange per vector: the bytes are what is checked
   if (tee.baud() != options.baud) {
     if (auto s = tee.set_baud(options.baud); !s) {

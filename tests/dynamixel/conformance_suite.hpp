@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "snake3/dxl/bus.hpp"
 #include "snake3/hal/clock.hpp"
 #include "snake3/hal/serial_port.hpp"
 
@@ -60,6 +61,9 @@ struct RunOptions {
   bool allow_eeprom = false;
   bool echo = false;  // the port hears its own bytes
   std::uint32_t baud = 1'000'000;
+  // The driver's allowance past the computed reply time (BusOptions::reply_margin): the
+  // factory 200 us, more where both ends are emulated (a pty between two qemu processes).
+  hal::Nanos reply_margin = dxl::BusOptions{}.reply_margin;
   // Called before each vector that is run (e.g. to recreate a fresh simulated chain).
   std::function<void(const Vector&)> before_vector;
 };

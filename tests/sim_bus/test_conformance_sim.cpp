@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdlib>
 #include <memory>
 
 #include "conformance_suite.hpp"
@@ -106,6 +108,10 @@ TEST_P(OverPty, EveryVectorOverDxlSim) {
   opt.allow_motion = true;
   opt.allow_eeprom = true;
   opt.echo = echo;
+  // Under qemu (the cross presets set SNAKE3_UNDER_QEMU) both this test and dxl-sim are
+  // emulated, several times slower than the board: the bytes are what is checked there, with
+  // the pty margin of the firmware's pty tests; the timing allowance is checked on the host.
+  if (std::getenv("SNAKE3_UNDER_QEMU") != nullptr) opt.reply_margin = std::chrono::milliseconds(20);
   opt.before_vector = [&](const conformance::Vector&) { restart(); };
   conformance::RunReport report;
   std::string history;
