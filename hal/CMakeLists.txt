@@ -9,7 +9,8 @@ target_compile_features(snake3_hal INTERFACE cxx_std_20)
 # third-party library). Always built (its tests run on the host); with
 # SNAKE3_SERIAL_BACKEND=posix it replaces libserial inside snake3_hal_linux.
 add_library(snake3_hal_posix STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/posix_serial_port.cpp
-                                    ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/fd_io.cpp)
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/fd_io.cpp
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/custom_baud.cpp)
 target_include_directories(snake3_hal_posix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_hal_posix PUBLIC snake3_hal)
 snake3_target_defaults(snake3_hal_posix)

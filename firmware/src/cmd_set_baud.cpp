@@ -57,7 +57,7 @@ int run_set_baud(Args args) {
     return kExitUsage;
   }
   if (!f.has("sim") && !hal::LinuxSerialPort::supported_baud(target)) {
-    std::fprintf(stderr, "snake3 set-baud: --to %u: a termios port cannot be set to it\n", target);
+    std::fprintf(stderr, "snake3 set-baud: --to %u: no serial port can be set to it\n", target);
     return kExitUsage;
   }
   auto cfg = load_config_from_flags(f);

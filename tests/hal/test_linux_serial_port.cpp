@@ -1,5 +1,6 @@
 // LinuxSerialPort over a real pty pair (posix_openpt): data both ways, a read that waits out
-// its deadline without burning CPU, every AX rate termios can set, and a vanished peer.
+// its deadline without burning CPU, every AX rate (termios constants, termios2 for the rest),
+// and a vanished peer.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "../../hal/src/posix/custom_baud.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/linux_serial_port.hpp"
 
@@ -135,20 +137,50 @@ TEST_F(LinuxSerialPortTest, FlushInputDropsWhatWasReceived) {
   EXPECT_EQ(*r, 0U);
 }
 
+// qemu-user 7.2 does not translate TCGETS2/TCSETS2: custom rates cannot be set under it.
+bool under_qemu() {
+  return std::getenv("SNAKE3_UNDER_QEMU") != nullptr;
+}
+
 TEST_F(LinuxSerialPortTest, EveryAxRateTermiosCanSetIsAccepted) {
   for (std::uint32_t b : {1'000'000U, 500'000U, 115'200U, 57'600U, 19'200U, 9'600U}) {
     EXPECT_TRUE(port.set_baud(b)) << b;
     EXPECT_EQ(port.baud(), b);
   }
-  // No termios B-constant: refused as a value, the old rate kept.
-  for (std::uint32_t b : {400'000U, 250'000U, 200'000U, 117'647U}) {
+  // Out of any UART's range: refused as a value, the old rate kept.
+  for (std::uint32_t b : {0U, 49U, 4'000'001U, 10'000'000U}) {
     const auto s = port.set_baud(b);
     ASSERT_FALSE(s) << b;
     EXPECT_EQ(s.error(), SerialError::kBadBaud);
   }
   EXPECT_EQ(port.baud(), 9'600U);
   EXPECT_TRUE(LinuxSerialPort::supported_baud(1'000'000));
-  EXPECT_FALSE(LinuxSerialPort::supported_baud(400'000));
+  EXPECT_TRUE(LinuxSerialPort::supported_baud(200'000));
+  EXPECT_FALSE(LinuxSerialPort::supported_baud(5'000'000));
+}
+
+// The AX-12 rates without a termios B-constant go through termios2 (BOTHER): the tty then
+// holds the number itself (read back with TCGETS2), and bytes still flow.
+TEST_F(LinuxSerialPortTest, AxRatesWithoutATermiosConstantAreSetThroughTermios2) {
+  if (under_qemu()) GTEST_SKIP() << "qemu-user 7.2 has no TCSETS2";
+  for (std::uint32_t b : {400'000U, 250'000U, 200'000U, 117'647U}) {
+    ASSERT_TRUE(port.set_baud(b)) << b;
+    EXPECT_EQ(port.baud(), b);
+    const int fd = ::open(pty.slave.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+    ASSERT_GE(fd, 0);
+    EXPECT_EQ(custom_baud::get(fd), b) << "the tty does not hold the rate";
+    ::close(fd);
+  }
+  // Back to a constant rate, then bytes both ways at a custom one.
+  ASSERT_TRUE(port.set_baud(1'000'000));
+  ASSERT_TRUE(port.set_baud(200'000));
+  const std::array<std::uint8_t, 4> out{0xFF, 0xFF, 0x01, 0x02};
+  ASSERT_TRUE(port.write(out));
+  EXPECT_EQ(pty.read_master(out.size()), std::vector<std::uint8_t>(out.begin(), out.end()));
+  port.close();
+  Pty other;
+  ASSERT_TRUE(port.open(other.slave, 200'000));
+  EXPECT_EQ(port.baud(), 200'000U);
 }
 
 TEST_F(LinuxSerialPortTest, ClosingTheMasterIsDisconnectedNeverAHang) {
@@ -174,7 +206,7 @@ TEST(LinuxSerialPort, OpeningAMissingDeviceOrABadRateFailsAsAValue) {
   EXPECT_EQ(s.error(), SerialError::kOpenFailed);
   EXPECT_FALSE(port.is_open());
   Pty pty;
-  s = port.open(pty.slave, 250'000);
+  s = port.open(pty.slave, 5'000'000);
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error(), SerialError::kBadBaud);
   std::array<std::uint8_t, 4> buf{};

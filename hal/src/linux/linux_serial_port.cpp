@@ -11,6 +11,7 @@
 #include <ctime>
 #include <utility>
 
+#include "../posix/custom_baud.hpp"
 #include "../posix/fd_io.hpp"
 #include "snake3/hal/linux_clock.hpp"
 
@@ -60,13 +61,13 @@ LinuxSerialPort::~LinuxSerialPort() {
 }
 
 bool LinuxSerialPort::supported_baud(std::uint32_t baud) {
-  return find_baud(baud) != nullptr;
+  return find_baud(baud) != nullptr || custom_baud::in_range(baud);
 }
 
 SerialStatus LinuxSerialPort::open(std::string_view path, std::uint32_t baud) {
   close();
   const BaudEntry* b = find_baud(baud);
-  if (b == nullptr) return fail(SerialError::kBadBaud);
+  if (b == nullptr && !custom_baud::in_range(baud)) return fail(SerialError::kBadBaud);
   auto port = std::make_unique<LibSerial::SerialPort>();
   try {
     port->Open(std::string(path));
@@ -74,7 +75,8 @@ SerialStatus LinuxSerialPort::open(std::string_view path, std::uint32_t baud) {
     return fail(SerialError::kOpenFailed);
   }
   try {
-    port->SetBaudRate(b->rate);
+    // A custom rate: libserial configures at 38 400, termios2 sets the rate below.
+    port->SetBaudRate(b != nullptr ? b->rate : BaudRate::BAUD_38400);
     port->SetCharacterSize(LibSerial::CharacterSize::CHAR_SIZE_8);
     port->SetParity(LibSerial::Parity::PARITY_NONE);
     port->SetStopBits(LibSerial::StopBits::STOP_BITS_1);
@@ -89,6 +91,13 @@ SerialStatus LinuxSerialPort::open(std::string_view path, std::uint32_t baud) {
     return fail(SerialError::kBadBaud);
   }
   const int fd = port->GetFileDescriptor();
+  if (b == nullptr && !custom_baud::set(fd, baud)) {
+    try {
+      port->Close();
+    } catch (...) {  // see above
+    }
+    return fail(SerialError::kBadBaud);
+  }
   const int flags = ::fcntl(fd, F_GETFL);
   if (flags < 0 || ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) < 0) {
     try {
@@ -139,7 +148,13 @@ SerialStatus LinuxSerialPort::set_baud(std::uint32_t baud) {
   if (!is_open()) return fail(SerialError::kNotOpen);
   if (disconnected_) return fail(SerialError::kDisconnected);
   const BaudEntry* b = find_baud(baud);
-  if (b == nullptr) return fail(SerialError::kBadBaud);
+  if (b == nullptr) {
+    if (!custom_baud::in_range(baud) || !custom_baud::set(fd_, baud)) {
+      return fail(SerialError::kBadBaud);
+    }
+    baud_ = baud;
+    return {};
+  }
   try {
     port_->SetBaudRate(b->rate);
   } catch (...) {

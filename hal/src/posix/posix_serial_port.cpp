@@ -11,6 +11,7 @@
 #include <ctime>
 #include <string>
 
+#include "custom_baud.hpp"
 #include "fd_io.hpp"
 
 namespace snake3::hal {
@@ -68,13 +69,13 @@ PosixSerialPort::~PosixSerialPort() {
 }
 
 bool PosixSerialPort::supported_baud(std::uint32_t baud) {
-  return find_baud(baud) != nullptr;
+  return find_baud(baud) != nullptr || custom_baud::in_range(baud);
 }
 
 SerialStatus PosixSerialPort::open(std::string_view path, std::uint32_t baud) {
   close();
   const BaudEntry* b = find_baud(baud);
-  if (b == nullptr) return fail(SerialError::kBadBaud);
+  if (b == nullptr && !custom_baud::in_range(baud)) return fail(SerialError::kBadBaud);
   const std::string p(path);
   int fd = -1;
   do {
@@ -87,8 +88,10 @@ SerialStatus PosixSerialPort::open(std::string_view path, std::uint32_t baud) {
     return fail(SerialError::kOpenFailed);
   }
   termios t = saved_;
-  make_raw(t, b->speed);
-  if (::tcsetattr(fd, TCSANOW, &t) != 0) {
+  make_raw(t, b != nullptr ? b->speed : B38400);  // a custom rate replaces B38400 below
+  if (::tcsetattr(fd, TCSANOW, &t) != 0 || (b == nullptr && !custom_baud::set(fd, baud))) {
+    (void)::tcsetattr(fd, TCSANOW, &saved_);
+    (void)::ioctl(fd, TIOCNXCL);
     close_retry(fd);
     return fail(SerialError::kBadBaud);
   }
@@ -117,7 +120,13 @@ SerialStatus PosixSerialPort::set_baud(std::uint32_t baud) {
   if (!is_open()) return fail(SerialError::kNotOpen);
   if (disconnected_) return fail(SerialError::kDisconnected);
   const BaudEntry* b = find_baud(baud);
-  if (b == nullptr) return fail(SerialError::kBadBaud);
+  if (b == nullptr) {
+    if (!custom_baud::in_range(baud) || !custom_baud::set(fd_, baud)) {
+      return fail(SerialError::kBadBaud);
+    }
+    baud_ = baud;
+    return {};
+  }
   termios t{};
   if (::tcgetattr(fd_, &t) != 0) return fail(SerialError::kBadBaud);
   ::cfsetispeed(&t, b->speed);

@@ -10,10 +10,12 @@
 //
 // Deadlines are on CLOCK_MONOTONIC, the time line of LinuxClock.
 //
-// Rates: every rate with a termios B-constant that libserial knows (50 .. 4 000 000). Of the
-// AX-12's documented rates, 1 000 000, 500 000, 115 200 (servo 117 647), 57 600 (57 143),
-// 19 200 (19 231) and 9 600 (9 615) can be set; 400 000, 250 000 and 200 000 have no termios
-// constant and give kBadBaud.
+// Rates: 50 .. 4 000 000 bps. Those with a termios B-constant (1 000 000, 500 000, 115 200,
+// 57 600, ...) through libserial; the rest (the AX-12's 400 000, 250 000, 200 000, or the
+// servos' exact 117 647) through Linux's termios2 BOTHER, which hands the number to the tty
+// driver (the S3C2440's divisor, a USB adapter's prescaler). A rate the driver refuses, or
+// holds more than 3 % away, is kBadBaud; so is one outside the range. qemu-user 7.2 has no
+// TCSETS2: under it only the constant rates can be set.
 //
 // Disconnection: POLLHUP/POLLERR, read(2) returning 0 or EIO (a USB adapter unplugged, the pty
 // master closed) are kDisconnected; the port then stays open until close() but every call
@@ -47,7 +49,8 @@ class LinuxSerialPort final : public SerialPort {
   SerialStatus flush_input() override;
   SerialStatus drain_output() override;
 
-  // True when `baud` can be set on a termios port.
+  // True when `baud` may be set (a termios constant, or a termios2 rate in range; the driver
+  // may still refuse the latter at open/set_baud, as kBadBaud).
   [[nodiscard]] static bool supported_baud(std::uint32_t baud);
 
  private:

@@ -9,8 +9,10 @@
 // ignored: the descriptor is released all the same). Waiting is a ppoll() with the remaining
 // time to the deadline on CLOCK_MONOTONIC (LinuxClock's time line), nanosecond resolution.
 //
-// Rates: the termios B-constants 50 .. 3 500 000, the same table as LinuxSerialPort; anything
-// else (400 000, 250 000, 200 000 of the AX-12's list) is kBadBaud and keeps the old rate.
+// Rates: as LinuxSerialPort, 50 .. 4 000 000 bps: the termios B-constants through termios,
+// the rest (400 000, 250 000, 200 000 of the AX-12's list) through termios2 BOTHER; a rate the
+// driver refuses (or holds more than 3 % away) or one outside the range is kBadBaud and keeps
+// the old rate.
 //
 // Errors: a missing, busy or non-tty device is kOpenFailed; a rate the driver refuses is
 // kBadBaud; POLLHUP/POLLERR/POLLNVAL, read(2) returning 0, EIO/ENXIO/ENODEV/EPIPE are
