@@ -11,59 +11,13 @@
 #include <cstdlib>
 #include <new>
 
+#include "../support/counting_new.hpp"
 #include "sim_fixture.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/hal/direction_pin.hpp"
 #include "src/connection.hpp"
 #include "src/physics_run.hpp"
 #include "src/signals.hpp"
-
-// Counting global allocator: counts while armed on this thread. It allocates with malloc and
-// releases with free as a pair; GCC cannot see that through the replaced operators.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-thread_local bool g_armed = false;
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_armed) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-// Every form that delete pairs with must come from malloc too (std::stable_sort's temporary
-// buffer uses the nothrow form; ASan reports a new/free mismatch otherwise).
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_armed) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n) {
-  if (g_armed) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_armed) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace snake3::app {
 namespace {
@@ -77,43 +31,35 @@ using testing::temp_csv;
 // The simulator below the port and clock is not firmware code: allocations inside it (its
 // byte queues) are not counted. Everything above them (Robot, Bus, parser, trajectory,
 // telemetry) is.
-class Unarmed {
- public:
-  Unarmed() : was_(g_armed) { g_armed = false; }
-  ~Unarmed() { g_armed = was_; }
-
- private:
-  bool was_;
-};
 
 class UncountedPort final : public hal::SerialPort {
  public:
   explicit UncountedPort(hal::SerialPort& p) : p_(p) {}
   hal::SerialStatus open(std::string_view path, std::uint32_t baud) override {
-    Unarmed u;
+    test::Uncounted u;
     return p_.open(path, baud);
   }
   void close() override { p_.close(); }
   [[nodiscard]] bool is_open() const override { return p_.is_open(); }
   hal::SerialStatus set_baud(std::uint32_t b) override {
-    Unarmed u;
+    test::Uncounted u;
     return p_.set_baud(b);
   }
   [[nodiscard]] std::uint32_t baud() const override { return p_.baud(); }
   hal::SerialCount write(std::span<const std::uint8_t> b) override {
-    Unarmed u;
+    test::Uncounted u;
     return p_.write(b);
   }
   hal::SerialCount read(std::span<std::uint8_t> b, hal::Nanos d) override {
-    Unarmed u;
+    test::Uncounted u;
     return p_.read(b, d);
   }
   hal::SerialStatus flush_input() override {
-    Unarmed u;
+    test::Uncounted u;
     return p_.flush_input();
   }
   hal::SerialStatus drain_output() override {
-    Unarmed u;
+    test::Uncounted u;
     return p_.drain_output();
   }
 
@@ -126,7 +72,7 @@ class UncountedClock final : public hal::Clock {
   explicit UncountedClock(hal::Clock& c) : c_(c) {}
   [[nodiscard]] hal::Nanos now() const override { return c_.now(); }
   void sleep_until(hal::Nanos t) override {
-    Unarmed u;
+    test::Uncounted u;
     c_.sleep_until(t);
   }
 
@@ -239,20 +185,19 @@ void expect_ticks_neither_allocate_nor_throw(Robot& robot) {
   ASSERT_TRUE(robot.activate());
   ASSERT_TRUE(robot.begin_loop());
   for (int i = 0; i < 20; ++i) ASSERT_TRUE(robot.tick());
-  g_allocs = 0;
-  g_armed = true;
   int ticks = 0;
+  long allocations = 0;
   try {
+    const test::AllocationCount counting;
     for (; ticks < 700; ++ticks) {
       if (!robot.tick()) break;
     }
+    allocations = counting.count();
   } catch (...) {
-    g_armed = false;
     FAIL() << "a tick threw";
   }
-  g_armed = false;
   EXPECT_EQ(ticks, 700);
-  EXPECT_EQ(g_allocs.load(), 0) << "allocations in " << ticks << " ticks";
+  EXPECT_EQ(allocations, 0) << "allocations in " << ticks << " ticks";
   EXPECT_EQ(robot.finish(), 0);
 }
 

@@ -9,60 +9,22 @@
 #include <new>
 #include <numbers>
 
+#include "../support/counting_new.hpp"
 #include "snake3/gait/locomotion.hpp"
-
-// It allocates with malloc and releases with free as a pair; GCC (12, seen on ARM when gtest's
-// factory inlines the sized delete) cannot see that through the replaced operators.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-// Every form delete pairs with comes from malloc too (as in tests/firmware/test_runtime_sim.cpp).
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace snake3::gait {
 namespace {
 
 // The counter sees allocations at all (else the test below could not fail).
 TEST(NoAllocation, CounterIsLive) {
-  const long before = g_allocations.load();
-  auto* p = new std::array<double, 64>();
-  EXPECT_EQ(g_allocations.load() - before, 1);
-  delete p;
+  long allocations = 0;
+  {
+    const test::AllocationCount counting;
+    auto* p = new std::array<double, 64>();
+    allocations = counting.count();
+    delete p;
+  }
+  EXPECT_EQ(allocations, 1);
 }
 
 TEST(NoAllocation, PerSamplePaths) {
@@ -84,7 +46,7 @@ TEST(NoAllocation, PerSamplePaths) {
     LagrangeTerms terms;
     VecQ res;
     tr.stop_at(8, 1);
-    const long before = g_allocations.load();
+    const test::AllocationCount counting;
     for (int k = 0; k <= 1000; ++k) {
       tr.sample(k * 0.01, js);
       loco.step(js, 0.01, b);
@@ -93,7 +55,7 @@ TEST(NoAllocation, PerSamplePaths) {
       loco.model().newton_euler(b.q, b.contact, ne);
       solve_eq48(loco.model(), b.q, js.ddphi_radps2.data(), b.contact, e48);
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << "n " << n;
+    EXPECT_EQ(counting.count(), 0) << "n " << n;
     EXPECT_EQ(b.joints, n - 1);
   }
 }
