@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 #include <numbers>
+#include <vector>
 
 #include "../support/counting_new.hpp"
 #include "snake3/gait/locomotion.hpp"
@@ -17,14 +18,19 @@ namespace {
 
 // The counter sees allocations at all (else the test below could not fail).
 TEST(NoAllocation, CounterIsLive) {
+  // Not a new-expression the optimiser may elide with its delete (GCC does at -Os): an explicit
+  // call, and a container whose storage escapes, as the library's own allocations are.
   long allocations = 0;
   {
     const test::AllocationCount counting;
-    auto* p = new std::array<double, 64>();
+    void* raw = ::operator new(512);
+    std::vector<double> v(64, 1.0);
+    volatile const double* escape = v.data();
+    (void)escape;
     allocations = counting.count();
-    delete p;
+    ::operator delete(raw);
   }
-  EXPECT_EQ(allocations, 1);
+  EXPECT_EQ(allocations, 2);
 }
 
 TEST(NoAllocation, PerSamplePaths) {
