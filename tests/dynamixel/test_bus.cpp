@@ -146,6 +146,64 @@ TEST_F(BusTest, WritesAreNotRetried) {
   EXPECT_EQ(port.writes.size(), 1U);
 }
 
+TEST_F(BusTest, AnIdempotentWriteGetsTheReadRetryBudget) {
+  options.retries = 2;
+  Bus bus = make();
+  const std::array<std::uint8_t, 1> on{1};
+  const Bytes write_ack{0xFF, 0xFF, 0x01, 0x02, 0x00, 0xFC};
+  port.then_silence();
+  port.then_bytes({0xFF, 0xFF, 0x01, 0x02, 0x00, 0x00});  // bad checksum
+  port.then_bytes(write_ack);
+  const auto r = bus.write(1, kTorqueEnable.address, on, Retry::kIdempotent);
+  ASSERT_TRUE(r) << to_string(r.error());
+  EXPECT_TRUE(r->replied);
+  EXPECT_EQ(port.writes.size(), 3U);
+  EXPECT_EQ(bus.stats().retries, 2U);
+  // The same packet each time.
+  EXPECT_EQ(port.writes.at(0), port.writes.at(2));
+
+  // The budget is bounded: 1 + 2 attempts, then the error.
+  for (int i = 0; i < 3; ++i) port.then_silence();
+  EXPECT_EQ(bus.write(1, kTorqueEnable.address, on, Retry::kIdempotent).error(),
+            BusError::kTimeout);
+  EXPECT_EQ(port.writes.size(), 6U);
+
+  // REG_WRITE takes the same choice; by default it is sent once.
+  port.then_silence();
+  EXPECT_EQ(bus.reg_write(1, kLed.address, on).error(), BusError::kTimeout);
+  EXPECT_EQ(port.writes.size(), 7U);
+  port.then_silence();
+  port.then_bytes(write_ack);
+  EXPECT_TRUE(bus.reg_write(1, kLed.address, on, Retry::kIdempotent));
+  EXPECT_EQ(port.writes.size(), 9U);
+}
+
+TEST_F(BusTest, AWriteThatIsRefusedIsNotRetried) {
+  options.retries = 2;
+  Bus bus = make();
+  bus.set_goal_limits(1, 100, 200);
+  const std::array<std::uint8_t, 2> goal{0x00, 0x03};  // 768: outside the guard
+  EXPECT_EQ(bus.write(1, kGoalPosition.address, goal, Retry::kIdempotent).error(),
+            BusError::kRefused);
+  EXPECT_TRUE(port.writes.empty());
+  EXPECT_EQ(bus.stats().retries, 0U);
+}
+
+TEST(BusPin, OnlyAPinThatSwitchesForcesTheDrainBeforeRx) {
+  FakeClock clock;
+  ScriptedPort port{clock};
+  BusOptions o;
+  o.drain_before_rx = false;
+  hal::NoDirectionPin none;
+  EXPECT_FALSE(none.switches_direction());
+  EXPECT_FALSE(Bus(port, clock, none, o).options().drain_before_rx);
+  struct SwitchingPin final : hal::DirectionPin {
+    hal::PinStatus set(hal::Direction /*d*/) override { return {}; }
+  } switching;
+  EXPECT_TRUE(switching.switches_direction());
+  EXPECT_TRUE(Bus(port, clock, switching, o).options().drain_before_rx);
+}
+
 TEST_F(BusTest, BroadcastNeverWaits) {
   Bus bus = make();
   const auto t0 = clock.now();

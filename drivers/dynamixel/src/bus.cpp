@@ -38,7 +38,7 @@ Bus::Bus(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, BusOp
   // A real direction pin may only go back to RX once the last stop bit has left; with an
   // auto-direction adapter the drain would only cost a system call (and, on old kernels, a
   // jiffy of sleep), so it is skipped unless asked for.
-  if (dynamic_cast<const hal::NoDirectionPin*>(&pin_) == nullptr) options_.drain_before_rx = true;
+  if (pin_.switches_direction()) options_.drain_before_rx = true;
   for (auto& s : servos_) {
     s.status_return_level = options_.default_status_return_level;
     s.return_delay_us = options_.default_return_delay_us;
@@ -354,25 +354,26 @@ void Bus::note_written(std::uint8_t id, std::uint8_t address, std::span<const st
 }
 
 BusResult Bus::write_like(Instruction instruction, std::uint8_t id, std::uint8_t address,
-                          std::span<const std::uint8_t> data) {
+                          std::span<const std::uint8_t> data, Retry retry) {
   if (!goal_allowed(id, address, data)) return refuse();
   const auto p = instruction == Instruction::kWrite ? encode_write(id, address, data)
                                                     : encode_reg_write(id, address, data);
   if (!p) return refuse();
-  auto r = transact(*p, {}, false);
+  auto r = transact(*p, {}, retry == Retry::kIdempotent);
   // The servo answers a write at its old status return level, so the master's view changes
   // only after the exchange.
   if (r && instruction == Instruction::kWrite) note_written(id, address, data);
   return r;
 }
 
-BusResult Bus::write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data) {
-  return write_like(Instruction::kWrite, id, address, data);
+BusResult Bus::write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
+                     Retry retry) {
+  return write_like(Instruction::kWrite, id, address, data, retry);
 }
 
-BusResult Bus::reg_write(std::uint8_t id, std::uint8_t address,
-                         std::span<const std::uint8_t> data) {
-  return write_like(Instruction::kRegWrite, id, address, data);
+BusResult Bus::reg_write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
+                         Retry retry) {
+  return write_like(Instruction::kRegWrite, id, address, data, retry);
 }
 
 BusResult Bus::action(std::uint8_t id) {

@@ -21,11 +21,16 @@ class DirectionPin {
  public:
   virtual ~DirectionPin() = default;
   virtual PinStatus set(Direction d) = 0;
+  // Whether set() really switches a line driver. If so the master must let the transmit queue
+  // drain before going to RX, or it cuts off the packet's last bytes. An unknown pin is
+  // assumed to switch (draining only costs time; not draining loses bytes).
+  [[nodiscard]] virtual bool switches_direction() const { return true; }
 };
 
 class NoDirectionPin final : public DirectionPin {
  public:
   PinStatus set(Direction /*d*/) override { return {}; }
+  [[nodiscard]] bool switches_direction() const override { return false; }
 };
 
 }  // namespace snake3::hal

@@ -28,6 +28,7 @@ class SysfsDirectionPin final : public DirectionPin {
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
 
   PinStatus set(Direction d) override;
+  [[nodiscard]] bool switches_direction() const override { return true; }
 
  private:
   int gpio_;

@@ -43,6 +43,11 @@ enum class BusError : std::uint8_t {
 };
 [[nodiscard]] std::string_view to_string(BusError e);
 
+// Whether a write may be sent again when its reply is lost or garbled. kIdempotent: the caller
+// states that repeating it is harmless (the same value to the same address, not a counter or
+// a toggle); it then gets the retry budget of PING and READ (BusOptions::retries).
+enum class Retry : std::uint8_t { kNo, kIdempotent };
+
 // What a servo said: its error bits, or (replied == false) nothing because no reply was due.
 struct Reply {
   ErrorBits error{};
@@ -59,7 +64,8 @@ struct BusOptions {
   // flip-buffer work and a wake-up, ~50..300 us on a Mini2440 UART or a pty. A USB adapter
   // needs its latency timer (FTDI: 16 ms by default; set 1 ms) added here.
   hal::Nanos os_latency = std::chrono::microseconds{300};
-  // Extra attempts for idempotent requests (PING, READ) after a timeout or a bad reply.
+  // Extra attempts for idempotent requests (PING, READ, writes sent with Retry::kIdempotent)
+  // after a timeout or a bad reply.
   int retries = 2;
   // What the master assumes of a servo it has not been told about: the factory settings.
   std::uint8_t default_status_return_level = 2;
@@ -104,8 +110,11 @@ class Bus {
 
   // READ out.size() bytes from `address` into `out` (1..50 bytes).
   BusResult read(std::uint8_t id, std::uint8_t address, std::span<std::uint8_t> out);
-  BusResult write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data);
-  BusResult reg_write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data);
+  // WRITE / REG_WRITE `data` at `address`. Sent once unless `retry` is Retry::kIdempotent.
+  BusResult write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
+                  Retry retry = Retry::kNo);
+  BusResult reg_write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
+                      Retry retry = Retry::kNo);
   BusResult action(std::uint8_t id = kBroadcastId);
   // Factory reset: afterwards the servo has ID 1 and factory settings (the master's
   // assumptions about `id` go back to the defaults).
@@ -159,7 +168,7 @@ class Bus {
   [[nodiscard]] bool goal_allowed(std::uint8_t id, std::uint8_t address,
                                   std::span<const std::uint8_t> data) const;
   BusResult write_like(Instruction instruction, std::uint8_t id, std::uint8_t address,
-                       std::span<const std::uint8_t> data);
+                       std::span<const std::uint8_t> data, Retry retry);
   void note_written(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data);
   BusResult refuse();
 
