@@ -50,15 +50,20 @@ if(SNAKE3_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# Dependency direction (STYLE.md): gait <- Eigen only; hal <- libserial (Linux backend);
-# dynamixel <- hal interfaces; sim_bus <- hal interfaces; firmware <- everything.
+# Dependency direction: gait <- Eigen only; hal <- libserial (Linux backend);
+# dynamixel <- hal interfaces; config <- hal, gait, yaml-cpp; sim_bus <- hal interfaces (its
+# dxl-sim daemon and the physics adapter <- config); firmware and tools <- everything.
 add_subdirectory(hal)
 add_subdirectory(drivers/dynamixel)
 add_subdirectory(gait)
+# The robot description and its YAML loading, below everything that reads it.
+add_subdirectory(config)
 add_subdirectory(sim_bus)
-# Optional: the MuJoCo physics behind the virtual bus (issue 7); nothing without libmujoco-dev.
+# Optional: the MuJoCo physics behind the virtual bus; nothing without libmujoco-dev.
 add_subdirectory(sim_bus/physics)
 add_subdirectory(firmware)
+# Offline programs on top of the libraries (tools/physics: the MuJoCo comparisons).
+add_subdirectory(tools)
 
 if(SNAKE3_BUILD_TESTS)
   add_subdirectory(tests)

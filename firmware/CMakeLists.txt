@@ -1,22 +1,8 @@
 # firmware/: the application. The only module that chooses a backend and configures logging.
 #
-#   snake3_config  - the YAML configuration (firmware/config/), parsed into gait/ and runtime
-#                    parameters with errors naming key and line.
 #   snake3_app     - subcommands and runtime (firmware/src/), each cmd_<name>.cpp registers
 #                    itself with SNAKE3_COMMAND.
 #   snake3         - build/bin/snake3 (main.cpp).
-file(GLOB SNAKE3_CONFIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp)
-if(SNAKE3_CONFIG_SOURCES)
-  add_library(snake3_config STATIC ${SNAKE3_CONFIG_SOURCES})
-  target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  # snake3_hal for Result<T, E> (header only); the gait link converts to the planner's types.
-  target_link_libraries(snake3_config PUBLIC snake3_hal PRIVATE yaml-cpp)
-  if(TARGET snake3_gait)
-    target_link_libraries(snake3_config PUBLIC snake3_gait)
-  endif()
-  snake3_target_defaults(snake3_config)
-endif()
-
 # snake3_plot - PNG charts drawn with cairo (`snake3 plan --plot`), firmware/plot/.
 file(GLOB SNAKE3_PLOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cpp)
 if(SNAKE3_PLOT_SOURCES AND SNAKE3_WITH_PLOT)

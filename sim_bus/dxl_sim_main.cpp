@@ -35,9 +35,8 @@
 #include <vector>
 
 #if defined(SNAKE3_HAVE_PHYSICS)
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/physics/from_config.hpp"
-#include "snake3/physics/physics_load_model.hpp"
 #endif
 #include "snake3/sim/chain.hpp"
 #include "snake3/sim/chain_config.hpp"
@@ -352,24 +351,15 @@ int main(int argc, char** argv) {
 
   // --physics: the MuJoCo body behind the chain (sim_bus/physics, docs/physics.md).
 #if defined(SNAKE3_HAVE_PHYSICS)
-  std::optional<sim::physics::PhysicsInputs> physics_in;
-  std::vector<sim::physics::JointServo> physics_servos;
+  std::optional<snake3::config::Config> robot;
   if (opt.physics) {
-    auto robot = snake3::config::load_config(*opt.physics);
-    if (!robot) {
-      std::fprintf(stderr, "dxl-sim: --physics: %s\n", robot.error().describe().c_str());
+    auto loaded = snake3::config::load_config(*opt.physics);
+    if (!loaded) {
+      std::fprintf(stderr, "dxl-sim: --physics: %s\n", loaded.error().describe().c_str());
       return 2;
     }
-    auto in = sim::physics::from_config(robot.value());
-    if (!in) {
-      std::fprintf(stderr, "dxl-sim: --physics: %s\n", in.error().describe().c_str());
-      return 2;
-    }
-    physics_in = std::move(in).value();
-    for (const auto& s : robot.value().servos) {
-      physics_servos.push_back({static_cast<std::uint8_t>(s.id), s.offset, s.direction});
-    }
-    cfg.servo_options.external_motion = true;
+    robot = std::move(loaded).value();
+    cfg.servo_options.external_motion = true;  // the body moves the horns
   }
 #else
   if (opt.physics) {
@@ -380,15 +370,13 @@ int main(int argc, char** argv) {
   sim::Chain chain(cfg);
 #if defined(SNAKE3_HAVE_PHYSICS)
   std::unique_ptr<sim::physics::PhysicsLoadModel> physics;
-  if (physics_in) {
-    auto m = sim::physics::PhysicsLoadModel::create(physics_in->body, physics_in->world,
-                                                    physics_in->motor, physics_servos, chain);
+  if (robot) {
+    auto m = sim::physics::make_physics_load_model(*robot, chain);
     if (!m) {
-      std::fprintf(stderr, "dxl-sim: --physics: %s\n", m.error().message.c_str());
+      std::fprintf(stderr, "dxl-sim: --physics: %s\n", m.error().c_str());
       return 2;
     }
     physics = std::move(m).value();
-    chain.set_load_model(physics.get());
   }
 #endif
   if (log) {

@@ -10,10 +10,10 @@
 
 #include "cli.hpp"
 #include "command.hpp"
-#include "config/config.hpp"
-#include "config/gait_params.hpp"
 #include "exit_codes.hpp"
 #include "plan_report.hpp"
+#include "snake3/config/config.hpp"
+#include "snake3/config/gait_params.hpp"
 #if SNAKE3_WITH_PLOT
 #include "plot/chart.hpp"
 #include "plot_plan.hpp"

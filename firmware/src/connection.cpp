@@ -12,7 +12,6 @@
 #include "snake3/sim/virtual_bus.hpp"
 #if defined(SNAKE3_HAVE_PHYSICS)
 #include "snake3/physics/from_config.hpp"
-#include "snake3/physics/physics_load_model.hpp"
 #endif
 
 namespace snake3::app {
@@ -117,24 +116,13 @@ std::unique_ptr<Connection> Connection::from_flags(const ParsedFlags& f, const c
     c->sim_ = std::make_unique<sim::VirtualBus>(chain);
     if (physics) {
 #if defined(SNAKE3_HAVE_PHYSICS)
-      auto in = sim::physics::from_config(cfg);
-      if (!in) {
-        error = in.error().describe();
-        return nullptr;
-      }
-      std::vector<sim::physics::JointServo> servos;
-      for (const auto& s : cfg.servos) {
-        servos.push_back({static_cast<std::uint8_t>(s.id), s.offset, s.direction});
-      }
-      auto m = sim::physics::PhysicsLoadModel::create(in.value().body, in.value().world,
-                                                      in.value().motor, servos, c->sim_->chain());
+      auto m = sim::physics::make_physics_load_model(cfg, c->sim_->chain());
       if (!m) {
-        error = fmt::format("sim.backend: physics: {}", m.error().message);
+        error = fmt::format("sim.backend: physics: {}", m.error());
         return nullptr;
       }
       c->physics_ = m.value().get();
       c->load_model_ = std::move(m).value();
-      c->sim_->set_load_model(c->load_model_.get());
 #else
       error =
           "sim.backend: physics: this snake3 was built without MuJoCo (install libmujoco-dev "

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/hal/clock.hpp"
 #include "snake3/hal/direction_pin.hpp"

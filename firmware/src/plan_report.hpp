@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/hal/result.hpp"
 

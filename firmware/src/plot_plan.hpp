@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
 #include "plan_report.hpp"
 #include "plot/chart.hpp"
+#include "snake3/config/config.hpp"
 
 namespace snake3::app {
 

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "config/gait_params.hpp"
 #include "exit_codes.hpp"
 #include "realtime.hpp"
 #include "signals.hpp"
+#include "snake3/config/gait_params.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/units.hpp"
 #include "snake3/gait/plan.hpp"

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
 #include "fault_monitor.hpp"
 #include "loop_scheduler.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/gait/params.hpp"
 #include "snake3/gait/plan.hpp"

@@ -20,8 +20,8 @@
 #include <string>
 #include <thread>
 
-#include "config/config.hpp"
-#include "config/gait_params.hpp"
+#include "snake3/config/config.hpp"
+#include "snake3/config/gait_params.hpp"
 #include "snake3/dxl/packet.hpp"
 #include "snake3/dxl/status_parser.hpp"
 #include "snake3/dxl/units.hpp"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/sim/virtual_bus.hpp"
 #include "src/runtime.hpp"
 

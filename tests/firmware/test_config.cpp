@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 
 namespace {
 
@@ -20,7 +20,8 @@ using snake3::config::parse_config;
 using Kind = ConfigError::Kind;
 
 std::filesystem::path configs_dir() {
-  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs";
+  // The source tree from the build (not __FILE__: a compiler cache may make that relative).
+  return std::filesystem::path(SNAKE3_SOURCE_DIR) / "configs";
 }
 
 // A small but complete robot: 4 links, 3 servos. Line numbers below refer to this text.

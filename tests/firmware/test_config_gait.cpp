@@ -7,15 +7,16 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
-#include "config/gait_params.hpp"
+#include "snake3/config/config.hpp"
+#include "snake3/config/gait_params.hpp"
 
 namespace {
 
 using namespace snake3;
 
 std::filesystem::path configs_dir() {
-  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs";
+  // The source tree from the build (not __FILE__: a compiler cache may make that relative).
+  return std::filesystem::path(SNAKE3_SOURCE_DIR) / "configs";
 }
 
 TEST(ConfigToGait, EveryFieldArrivesInTheGaitTypes) {

@@ -20,7 +20,7 @@
 #if SNAKE3_BENCH_FIRMWARE
 #include <filesystem>
 
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 #include "src/connection.hpp"
 #include "src/physics_run.hpp"
 #include "src/runtime.hpp"

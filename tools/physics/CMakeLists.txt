@@ -1,4 +1,4 @@
-# tools/physics/: snake3-physics, the comparisons of issue 7 (forward speed, the paper's Fig. 7,
+# tools/physics/: snake3-physics, the comparisons (forward speed, the paper's Fig. 7,
 # 11 and 14, ours) driving the MuJoCo model straight from the gait's trajectory, with PNG plots
 # (cairo). Built only with snake3_physics (libmujoco-dev) and the config adapter.
 if(NOT TARGET snake3_physics_config)

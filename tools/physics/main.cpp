@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
-#include "config/gait_params.hpp"
 #include "drive.hpp"
 #include "plot.hpp"
+#include "snake3/config/config.hpp"
+#include "snake3/config/gait_params.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/physics/from_config.hpp"
 

@@ -1,8 +1,9 @@
 #include "snake3/physics/from_config.hpp"
 
 #include <cmath>
+#include <utility>
 
-#include "config/gait_params.hpp"
+#include "snake3/config/gait_params.hpp"
 
 namespace snake3::sim::physics {
 
@@ -38,6 +39,26 @@ Result<PhysicsInputs, config::ConfigError> from_config(const config::Config& c, 
     return fail(e);
   }
   return p;
+}
+
+std::vector<JointServo> joint_servos(const config::Config& c) {
+  std::vector<JointServo> out;
+  out.reserve(c.servos.size());
+  for (const auto& s : c.servos) {
+    out.push_back({static_cast<std::uint8_t>(s.id), s.offset, s.direction});
+  }
+  return out;
+}
+
+Result<std::unique_ptr<PhysicsLoadModel>, std::string> make_physics_load_model(
+    const config::Config& c, Chain& chain, double timestep_s) {
+  auto in = from_config(c, timestep_s);
+  if (!in) return fail(in.error().describe());
+  auto m = PhysicsLoadModel::create(in.value().body, in.value().world, in.value().motor,
+                                    joint_servos(c), chain);
+  if (!m) return fail("physics model: " + m.error().message);
+  chain.set_load_model(m.value().get());
+  return std::move(m).value();
 }
 
 }  // namespace snake3::sim::physics

@@ -1,5 +1,5 @@
 #pragma once
-// yaml-cpp-lite: the part of yaml-cpp's API that snake3 uses (firmware/config, sim_bus's chain
+// yaml-cpp-lite: the part of yaml-cpp's API that snake3 uses (config/, sim_bus's chain
 // YAML), with yaml-cpp 0.7's semantics, for the static ARMv4T build only: Debian 12 serves no
 // yaml-cpp source, and its armel library is ARMv5TE code against glibc. The host builds keep
 // Debian's yaml-cpp; tests/ check this one against the same config tests (docs/armv4t.md).

@@ -7,7 +7,7 @@
 //    P_i. d_i = l_i - com_offset_i (equal for the default, l/2).
 //  - gait.body_length is always resolved by the config (the sum of the link lengths when null);
 //    the gait library's 0 = "sum" convention is not needed.
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/gait/params.hpp"
 
 namespace snake3::config {

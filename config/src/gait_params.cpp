@@ -1,4 +1,4 @@
-#include "config/gait_params.hpp"
+#include "snake3/config/gait_params.hpp"
 
 #include <cstddef>
 

@@ -5,7 +5,7 @@
 // this library. Internally a validation failure is a `Failure` exception: the parser is a
 // straight walk over the schema and unwinding on the first error keeps it readable. This runs
 // once at start-up, never inside the control loop.
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 
 #include <yaml-cpp/yaml.h>
 
