@@ -4,9 +4,11 @@ add_library(snake3_dynamixel STATIC
   src/ax12.cpp
   src/bus.cpp
   src/error_bits.cpp
+  src/joint_map.cpp
   src/packet.cpp
   src/status_parser.cpp
-  src/units.cpp)
+  src/units.cpp
+  src/wire_budget.cpp)
 target_include_directories(snake3_dynamixel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_dynamixel PUBLIC snake3_hal)
 snake3_target_defaults(snake3_dynamixel)

@@ -1,7 +1,7 @@
 #pragma once
 // Real-time scheduling of the loop thread where the system allows it: SCHED_FIFO and all memory
 // locked (no page faults inside a tick). Unprivileged hosts and containers refuse both; the loop
-// then runs at normal priority and says so once at start-up (issue 5, "The loop").
+// then runs at normal priority and says so once at start-up.
 #include <string>
 
 namespace snake3::app {
@@ -16,5 +16,19 @@ struct RealtimeOutcome {
 [[nodiscard]] RealtimeOutcome enter_realtime(int priority);
 // Undoes enter_realtime (back to SCHED_OTHER, munlockall) so later, non-loop work is ordinary.
 void leave_realtime(const RealtimeOutcome& o);
+
+// Real time for as long as it lives: enter_realtime on construction, leave_realtime on
+// destruction.
+class RealtimeScope {
+ public:
+  explicit RealtimeScope(int priority) : outcome_(enter_realtime(priority)) {}
+  ~RealtimeScope() { leave_realtime(outcome_); }
+  RealtimeScope(const RealtimeScope&) = delete;
+  RealtimeScope& operator=(const RealtimeScope&) = delete;
+  [[nodiscard]] const RealtimeOutcome& outcome() const { return outcome_; }
+
+ private:
+  RealtimeOutcome outcome_;
+};
 
 }  // namespace snake3::app

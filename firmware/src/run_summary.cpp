@@ -6,7 +6,7 @@
 
 namespace snake3::app {
 
-std::string format_summary(const RunSummary& s, const std::vector<JointMap>& joints,
+std::string format_summary(const RunSummary& s, const std::vector<dxl::JointMap>& joints,
                            const std::string& title) {
   constexpr double kRadToDeg = 180.0 / std::numbers::pi;
   std::string o = fmt::format("== {} ==\n", title);

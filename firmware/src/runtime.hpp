@@ -1,17 +1,22 @@
 #pragma once
-// The firmware runtime (issue 5): safe start-up, the fixed-rate gait loop, fault monitoring and
-// policies, telemetry and the run summary. Library-like: it runs on whatever port, clock and
-// direction pin it is given, so the same code drives a real TTY (LinuxSerialPort + LinuxClock),
-// dxl-sim over a pty, and the in-process sim::VirtualBus on its SimClock (tests, --sim).
+// The firmware runtime: safe start-up, the fixed-rate gait loop, fault monitoring and policies,
+// telemetry and the run summary. Library-like: it runs on whatever port, clock and direction
+// pin it is given, so the same code drives a real TTY (LinuxSerialPort + LinuxClock), dxl-sim
+// over a pty, and the in-process sim::VirtualBus on its SimClock (tests, --sim).
 //
-// Lifecycle (ros2_control's configure -> activate -> cyclic -> deactivate, STYLE.md):
+// Lifecycle (configure -> activate -> cyclic -> deactivate), one file a stage:
 //   open_and_check()    ping every configured ID, check the model       (fails: exit 5)
 //   configure_servos()  EEPROM written only where it differs, verified  (fails: exit 5)
+//                       (servo_setup.cpp)
 //   plan_gait()         the planner with the configured limits          (refused: exit 4)
+//                       (runtime_plan.cpp)
 //   activate()          goals = present pose, torque on                 (fails: exit 5)
 //   begin_loop(); while (tick()) {}    approach to the first pose, then the gait
-//   finish()            rest/fault policy, telemetry flushed, summary   -> exit code
-// run() does all of it. tick() neither allocates nor throws nor logs (counters only).
+//                       (runtime_loop.cpp)
+//   finish()            rest/fault policy (fault_policy.cpp), telemetry flushed, summary
+//                       (run_summary.cpp) -> exit code
+// run() does all of it (runtime.cpp). tick() neither allocates nor throws nor logs (counters
+// only).
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -22,7 +27,12 @@
 #include "config/config.hpp"
 #include "fault_monitor.hpp"
 #include "loop_scheduler.hpp"
+#include "realtime.hpp"
+#include "run_summary.hpp"
+#include "servo_setup.hpp"
+#include "signals.hpp"
 #include "snake3/dxl/bus.hpp"
+#include "snake3/dxl/joint_map.hpp"
 #include "snake3/gait/params.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/gait/trajectory.hpp"
@@ -55,65 +65,6 @@ struct RunOptions {
   // and the last-line range check before every goal is never skipped.
   bool plan_check = true;
 };
-
-struct StartupError {
-  int exit_code = 5;
-  std::string message;
-};
-using StartupStatus = Result<void, StartupError>;
-
-struct JointSummary {
-  double peak_goal_rad = 0;             // max |commanded angle|
-  double peak_predicted_torque_nm = 0;  // max |tau| of the plan
-  double peak_load_nm = 0;              // max |measured load|
-};
-
-struct RunSummary {
-  int exit_code = 0;
-  std::string outcome;    // "finished", "stopped by signal", "fault: ..."
-  double duration_s = 0;  // loop time on the run's clock (approach + gait)
-  double gait_time_s = 0;
-  std::int64_t ticks = 0;
-  double rate_target_hz = 0;
-  double rate_achieved_hz = 0;
-  double worst_late_us = 0;
-  std::int64_t missed_deadlines = 0;
-  std::vector<JointSummary> joints;
-  dxl::BusStats bus{};
-  std::uint64_t parser_checksum_errors = 0;
-  double bus_us_per_tick_mean = 0;
-  double bus_us_per_tick_max = 0;
-  double bus_budget_us = 0;  // nominal wire time a tick needs (start-up estimate)
-  double period_us = 0;
-  int servos_read_per_tick = 0;
-  std::string telemetry_path;
-  std::int64_t telemetry_rows = 0;
-  std::int64_t telemetry_dropped = 0;
-  std::int64_t goals_refused = 0;
-  Fault fault{};
-  std::string fault_text;
-  std::uint64_t eeprom_writes = 0;  // registers written at start-up (0 on a configured chain)
-};
-
-// Per-joint calibration and limits, derived once from the configuration.
-struct JointMap {
-  std::uint8_t id = 0;
-  int offset = 0;                                 // position units added to 512
-  int direction = 1;                              // +1 / -1
-  std::uint16_t min_units = 0, max_units = 1023;  // joint range in servo units (CW/CCW limits)
-  double limit_rad = 0;                           // |phi| allowed (half the joint range)
-
-  [[nodiscard]] double units_to_rad(std::uint16_t u) const;
-  [[nodiscard]] std::int32_t rad_to_units(double rad) const;
-};
-
-[[nodiscard]] std::vector<JointMap> joint_maps(const config::Config& cfg);
-
-// Nominal wire time of one tick at `baud`: one SYNC_WRITE of goal + speed to `servos` servos
-// plus `reads` READ(36, 6) transactions with their return delay (reference
-// dynamixel-protocol1.md, "Wire budget at 1 Mbps").
-[[nodiscard]] hal::Nanos tick_wire_time(int servos, int reads, std::uint32_t baud,
-                                        std::uint32_t return_delay_us);
 
 class Robot {
  public:
@@ -157,8 +108,9 @@ class Robot {
   bool send_goals();
   void read_feedback(double t_s);
   void status_line_if_due();
+  void install_signals();
   void apply_policy(bool fault);
-  std::string describe_fault() const;
+  [[nodiscard]] std::string describe_fault() const;
 
   hal::SerialPort& port_;
   hal::Clock& clock_;
@@ -178,13 +130,12 @@ class Robot {
   LoopScheduler sched_;
   FaultMonitor monitor_;
   std::unique_ptr<TelemetryWriter> telemetry_;
-  bool realtime_entered_ = false;
-  bool rt_fifo_ = false, rt_locked_ = false;
+  std::optional<RealtimeScope> realtime_;
 
   Phase phase_ = Phase::kApproach;
   bool stop_requested_ = false;
   bool loop_begun_ = false;
-  bool signals_installed_ = false;  // our SIGINT/SIGTERM handlers are in place
+  std::optional<StopSignalScope> signals_;  // our SIGINT/SIGTERM handlers, while in place
   int signals_seen_ = 0;
   hal::Nanos approach_t0_{0};
   double approach_s_ = 0;

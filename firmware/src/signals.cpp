@@ -46,4 +46,13 @@ void clear_stop_requests() {
   g_stop_requests.store(0, std::memory_order_relaxed);
 }
 
+StopSignalScope::StopSignalScope() {
+  clear_stop_requests();
+  installed_ = install_stop_signals();
+}
+
+StopSignalScope::~StopSignalScope() {
+  if (installed_) restore_stop_signals();
+}
+
 }  // namespace snake3::app

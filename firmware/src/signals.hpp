@@ -1,6 +1,6 @@
 #pragma once
-// SIGINT/SIGTERM as a flag the loop polls once a tick (issue 5: bring the gait to rest, then
-// hold or relax, flush, exit 0). The handler only stores to a lock-free atomic: async-signal
+// SIGINT/SIGTERM as a counter the loop polls once a tick (the first brings the gait to rest,
+// then hold or relax, flush, exit 0). The handler only stores to a lock-free atomic: async-signal
 // safe, no allocation, no logging.
 namespace snake3::app {
 
@@ -15,5 +15,19 @@ void restore_stop_signals();
 // For tests and for commands that stop on their own: as if a signal arrived.
 void request_stop();
 void clear_stop_requests();
+
+// The handlers for as long as it lives: installed (the counter cleared) on construction, the
+// default dispositions restored on destruction.
+class StopSignalScope {
+ public:
+  StopSignalScope();
+  ~StopSignalScope();
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+  [[nodiscard]] bool installed() const { return installed_; }
+
+ private:
+  bool installed_ = false;
+};
 
 }  // namespace snake3::app

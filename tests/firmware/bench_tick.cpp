@@ -25,6 +25,7 @@
 #include "snake3/dxl/packet.hpp"
 #include "snake3/dxl/status_parser.hpp"
 #include "snake3/dxl/units.hpp"
+#include "snake3/dxl/wire_budget.hpp"
 #include "snake3/gait/trajectory.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/linux_serial_port.hpp"
@@ -161,7 +162,7 @@ void BM_FullFeedbackLoopRateOverPty(benchmark::State& state) {
   const double s = std::chrono::duration<double>(clock.now() - t0).count();
   state.counters["loop_hz"] = static_cast<double>(ticks) / s;
   state.counters["wire_limit_hz"] =
-      1e9 / static_cast<double>(app::tick_wire_time(8, 8, 1'000'000, 0).count());
+      1e9 / static_cast<double>(dxl::tick_wire_time(8, 8, 1'000'000, 0).count());
   state.counters["timeouts"] = static_cast<double>(robot.bus().stats().timeouts - timeouts0);
   (void)robot.finish();
   std::remove(out.c_str());

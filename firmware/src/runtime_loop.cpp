@@ -1,0 +1,298 @@
+// The loop stage of the runtime: begin_loop() (telemetry, wire budget, real time, the
+// schedule) and the tick: sample the goals, the last-line range check, one SYNC_WRITE, the
+// feedback reads, the fault monitor, one telemetry row. The tick never allocates, throws or
+// logs; the once-a-second status line runs between ticks.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "exit_codes.hpp"
+#include "runtime.hpp"
+#include "snake3/dxl/control_table.hpp"
+#include "snake3/dxl/units.hpp"
+#include "snake3/dxl/wire_budget.hpp"
+
+namespace snake3::app {
+namespace {
+
+using dxl::BusError;
+using std::chrono::duration_cast;
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Share of the period the bus may use; the rest is CPU time and wake-up jitter.
+constexpr double kBusShareOfPeriod = 0.8;
+// Moving Speed is set this much above the planned joint speed so the servo's own speed
+// control never lags the trajectory it is asked to follow point by point.
+constexpr double kSpeedHeadroom = 1.2;
+// SCHED_FIFO priority of the loop thread: above ordinary work, below the kernel's own threads.
+constexpr int kLoopPriority = 50;
+
+double seconds(hal::Nanos d) {
+  return std::chrono::duration<double>(d).count();
+}
+double micros(hal::Nanos d) {
+  return std::chrono::duration<double, std::micro>(d).count();
+}
+
+}  // namespace
+
+StartupStatus Robot::begin_loop() {
+  if (!opt_.telemetry_path.empty()) {
+    const auto& extra = opt_.telemetry_extra;
+    if (!extra.empty() && !extra.sample) {
+      return fail(StartupError{kExitUsage, "telemetry: extra columns without a sampler"});
+    }
+    std::string err;
+    telemetry_ =
+        TelemetryWriter::open(opt_.telemetry_path, n_, opt_.lossless_telemetry, err, extra.columns);
+    if (!telemetry_) return fail(StartupError{kExitUsage, err});
+    extra_columns_ = extra.columns.size();
+  }
+  // The first pose and the approach to it at approach_speed_dps.
+  trajectory_->sample(0.0, sample_);
+  const double approach_radps = cfg_.loop.approach_speed_dps * kDegToRad;
+  double worst = 0;
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    first_pose_rad_[j] = sample_.phi_rad[j];
+    worst = std::max(worst, std::fabs(first_pose_rad_[j] - approach_from_rad_[j]));
+  }
+  approach_s_ = worst / approach_radps;
+
+  // Wire budget at the configured baud and return delay; round-robin when full feedback does
+  // not fit the period.
+  const auto baud =
+      port_.baud() != 0 ? port_.baud() : static_cast<std::uint32_t>(cfg_.bus.baud_bps);
+  const auto rd_us = static_cast<std::uint32_t>(cfg_.bus.return_delay_us);
+  const hal::Nanos period = sched_.period();
+  const auto allowed = duration_cast<hal::Nanos>(period * kBusShareOfPeriod);
+  reads_per_tick_ = n_;
+  if (cfg_.loop.feedback == config::Feedback::kRoundRobin) reads_per_tick_ = 1;
+  while (opt_.adapt_feedback && reads_per_tick_ > 1 &&
+         dxl::tick_wire_time(n_, reads_per_tick_, baud, rd_us) > allowed) {
+    --reads_per_tick_;
+  }
+  const hal::Nanos full = dxl::tick_wire_time(n_, n_, baud, rd_us);
+  summary_.bus_budget_us = micros(dxl::tick_wire_time(n_, reads_per_tick_, baud, rd_us));
+  summary_.servos_read_per_tick = reads_per_tick_;
+  if (reads_per_tick_ < n_ && cfg_.loop.feedback == config::Feedback::kFull) {
+    spdlog::warn(
+        "full feedback needs {:.0f} us of wire a tick at {} bps (return delay {} us), more "
+        "than {:.0f}% of the {:.0f} us period: reading {} of {} servos a tick, round-robin",
+        micros(full), baud, rd_us, kBusShareOfPeriod * 100, micros(period), reads_per_tick_, n_);
+  } else {
+    spdlog::info(
+        "wire budget: {:.0f} us a tick ({} reads) of the {:.0f} us period at {} bps, "
+        "return delay {} us{}",
+        summary_.bus_budget_us, reads_per_tick_, micros(period), baud, rd_us,
+        reads_per_tick_ < n_ ? " (round-robin feedback)" : "");
+  }
+
+  if (opt_.realtime_priority) {
+    const auto& rt = realtime_.emplace(kLoopPriority).outcome();
+    if (rt.fifo && rt.locked) {
+      spdlog::info("{}", rt.message);
+    } else {
+      spdlog::warn("{}", rt.message);
+    }
+  }
+  install_signals();
+  sched_.start();
+  approach_t0_ = sched_.t0();
+  // The gait starts on the first slot after the approach.
+  const auto approach_ticks =
+      static_cast<std::int64_t>(std::ceil(approach_s_ / seconds(period))) + 1;
+  gait_t0_ = approach_t0_ + approach_ticks * period;
+  next_status_ = approach_t0_ + std::chrono::seconds(1);
+  phase_ = Phase::kApproach;
+  loop_begun_ = true;
+  spdlog::info("approach to the first pose: {:.2f} s at {:.0f} deg/s, then the gait at {:.0f} Hz",
+               approach_s_, cfg_.loop.approach_speed_dps, cfg_.loop.rate_hz);
+  return {};
+}
+
+void Robot::sample_goals(const TickTiming& timing) {
+  if (phase_ == Phase::kApproach) {
+    const double u =
+        approach_s_ <= 0
+            ? 1.0
+            : std::clamp(seconds(timing.scheduled - approach_t0_) / approach_s_, 0.0, 1.0);
+    const double speed = cfg_.loop.approach_speed_dps * kDegToRad;
+    for (int j = 0; j < n_; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      goal_rad_[k] = approach_from_rad_[k] + u * (first_pose_rad_[k] - approach_from_rad_[k]);
+      speed_radps_[k] = speed;
+    }
+    return;
+  }
+  trajectory_->sample(std::min(last_t_s_, run_end_s_), sample_);
+  for (int j = 0; j < n_; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    goal_rad_[k] = sample_.phi_rad[k];
+    speed_radps_[k] = sample_.dphi_radps[k] * kSpeedHeadroom;
+  }
+}
+
+bool Robot::send_goals() {
+  // Last-line limit check: whatever computed a goal, one outside the joint range is never
+  // encoded, never sent, and is an internal fault.
+  for (int j = 0; j < n_; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    const auto& jm = joints_[k];
+    const double g = goal_rad_[k];
+    const std::int32_t u = std::isfinite(g) ? jm.rad_to_units(g) : -1;
+    if (!(std::fabs(g) <= jm.limit_rad + 1e-9) || u < jm.min_units || u > jm.max_units) {
+      monitor_.on_goal_out_of_range(j, g, last_t_s_);
+      ++summary_.goals_refused;
+      return false;
+    }
+    goal_units_[k] = static_cast<std::uint16_t>(u);
+    const std::uint16_t speed = dxl::radps_to_speed(speed_radps_[k]);
+    sync_data_[k] = {dxl::lo_byte(goal_units_[k]), dxl::hi_byte(goal_units_[k]),
+                     dxl::lo_byte(speed), dxl::hi_byte(speed)};
+    sync_entries_[k] = dxl::SyncEntry{jm.id, std::span<const std::uint8_t>(sync_data_[k])};
+  }
+  const std::span<const dxl::SyncEntry> entries(sync_entries_.data(), static_cast<std::size_t>(n_));
+  auto w = bus_.sync_write(dxl::kGoalPosition.address, 4, entries);
+  if (!w) {
+    if (w.error() == BusError::kRefused) {
+      // The driver's goal guard caught what this check did not: still an internal fault.
+      ++summary_.goals_refused;
+      monitor_.on_goal_out_of_range(0, goal_rad_[0], last_t_s_);
+    } else {
+      monitor_.on_bus_error(static_cast<int>(w.error()), last_t_s_);
+    }
+    return false;
+  }
+  last_sent_units_ = goal_units_;
+  for (int j = 0; j < n_; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    auto& js = summary_.joints[k];
+    js.peak_goal_rad = std::max(js.peak_goal_rad, std::fabs(goal_rad_[k]));
+  }
+  return true;
+}
+
+void Robot::read_feedback(double t_s) {
+  for (int r = 0; r < reads_per_tick_; ++r) {
+    const int j = (rr_next_ + r) % n_;
+    const auto k = static_cast<std::size_t>(j);
+    const auto& jm = joints_[k];
+    std::array<std::uint8_t, 6> b{};
+    auto res = bus_.read(jm.id, dxl::kPresentPosition.address, b);
+    if (!res) {
+      if (res.error() == BusError::kPort || res.error() == BusError::kPin) {
+        monitor_.on_bus_error(static_cast<int>(res.error()), t_s);
+        break;
+      }
+      monitor_.on_missing(j, t_s);
+      continue;
+    }
+    const std::uint16_t pos = dxl::get_u16(b[0], b[1]);
+    const double dir = static_cast<double>(jm.direction);
+    const double speed = dir * dxl::present_speed_to_radps(dxl::get_u16(b[2], b[3]));
+    const double load = dir * dxl::load_to_nm(dxl::get_u16(b[4], b[5]));
+    row_.pos_rad[k] = jm.units_to_rad(pos);
+    row_.speed_radps[k] = speed;
+    row_.load_nm[k] = load;
+    row_.err[k] = res->error.raw;
+    row_.have_feedback[k] = true;
+    monitor_.on_reply(j, res->error.raw, load, t_s);
+    auto& js = summary_.joints[k];
+    js.peak_load_nm = std::max(js.peak_load_nm, std::fabs(load));
+    status_peak_load_nm_ = std::max(status_peak_load_nm_, std::fabs(load));
+  }
+  rr_next_ = (rr_next_ + reads_per_tick_) % n_;
+}
+
+bool Robot::tick() {
+  if (!loop_begun_ || phase_ == Phase::kDone || phase_ == Phase::kFault) return false;
+  const TickTiming tm = sched_.wait_next();
+  last_t_s_ = seconds(tm.scheduled - gait_t0_);
+  if (phase_ == Phase::kApproach && tm.scheduled >= gait_t0_) phase_ = Phase::kGait;
+
+  if (opt_.handle_signals) {
+    const int s = stop_requests();
+    if (s != signals_seen_) {
+      signals_seen_ = s;
+      stop_requested_ = true;
+      if (s >= 2) phase_ = Phase::kDone;  // a second signal: stop where we are
+    }
+  }
+  // `send`: this tick commands motion; `last_tick`: the loop ends after it.
+  bool send = phase_ != Phase::kDone;
+  bool last_tick = phase_ == Phase::kDone;
+  if (stop_requested_ && phase_ == Phase::kApproach) {
+    // Not moving with the gait yet: the approach is slow already; hold where it is.
+    phase_ = Phase::kDone;
+    send = false;
+    last_tick = true;
+  } else if (stop_requested_ && phase_ == Phase::kGait) {
+    if (last_t_s_ + stop_ramp_s_ < run_end_s_) {
+      trajectory_->stop_at(last_t_s_, stop_ramp_s_);
+      run_end_s_ = last_t_s_ + stop_ramp_s_;
+    }
+    phase_ = Phase::kStopping;
+  }
+  if ((phase_ == Phase::kGait || phase_ == Phase::kStopping) && last_t_s_ >= run_end_s_) {
+    last_tick = true;  // this tick sends the rest pose
+  }
+
+  row_.have_feedback.fill(false);
+  if (send) {
+    sample_goals(tm);
+    if (!monitor_.tripped()) (void)send_goals();
+  }
+  if (!monitor_.tripped()) read_feedback(last_t_s_);
+
+  const hal::Nanos busy = sched_.end_tick();
+  if (sched_.budget_exceeded())
+    monitor_.on_deadlines_exceeded(sched_.consecutive_misses(), last_t_s_);
+  summary_.bus_us_per_tick_max = std::max(summary_.bus_us_per_tick_max, micros(busy));
+
+  if (telemetry_) {
+    row_.t_s = last_t_s_;
+    for (int j = 0; j < n_; ++j) {
+      row_.goal_rad[static_cast<std::size_t>(j)] = goal_rad_[static_cast<std::size_t>(j)];
+    }
+    row_.tick_us = micros(busy);
+    row_.late_us = micros(tm.late);
+    if (extra_columns_ > 0)
+      opt_.telemetry_extra.sample(std::span(row_.extra.data(), extra_columns_));
+    telemetry_->append(row_);
+  }
+  ++status_ticks_;
+  status_worst_late_ = std::max(status_worst_late_, tm.late);
+
+  if (monitor_.tripped()) {
+    phase_ = Phase::kFault;
+    return false;
+  }
+  if (last_tick) {
+    phase_ = Phase::kDone;
+    return false;
+  }
+  status_line_if_due();
+  return true;
+}
+
+void Robot::status_line_if_due() {
+  if (!opt_.status_line) return;
+  const hal::Nanos now = clock_.now();
+  if (now < next_status_) return;
+  // Outside the tick's work: one line a second from the counters.
+  const double window = 1.0 + seconds(now - next_status_);
+  spdlog::info(
+      "t {:7.2f} s  rate {:6.1f} Hz  worst late {:6.0f} us  peak load {:.2f} N·m  "
+      "missing {}  faults {}",
+      last_t_s_, static_cast<double>(status_ticks_) / window, micros(status_worst_late_),
+      status_peak_load_nm_, monitor_.missing_total(), monitor_.tripped() ? 1 : 0);
+  status_ticks_ = 0;
+  status_worst_late_ = hal::Nanos{0};
+  status_peak_load_nm_ = 0;
+  next_status_ = now + std::chrono::seconds(1);
+}
+
+}  // namespace snake3::app
