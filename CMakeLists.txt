@@ -28,18 +28,18 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
-# The TTY backend behind hal::LinuxSerialPort: libserial (Debian's package) or posix (termios
-# alone, hal/src/posix: for toolchains without libserial, such as the static ARMv4T build of
-# toolchain/armv4t/). With posix, hal/src/posix/shim goes first on every include path and maps
-# LinuxSerialPort to PosixSerialPort, so the firmware and its tests build unchanged.
-set(SNAKE3_SERIAL_BACKEND "libserial" CACHE STRING "serial port backend: libserial or posix")
-set_property(CACHE SNAKE3_SERIAL_BACKEND PROPERTY STRINGS libserial posix)
+# The TTY serial port of this build (hal::TtyPort, snake3/hal/tty_port.hpp): libserial (Debian's
+# package) or termios (POSIX termios alone, for toolchains without libserial, such as the static
+# ARMv4T build of toolchain/armv4t/; "posix" is the same choice under its former name).
+set(SNAKE3_SERIAL_BACKEND "libserial" CACHE STRING "serial port backend: libserial or termios")
+set_property(CACHE SNAKE3_SERIAL_BACKEND PROPERTY STRINGS libserial termios)
+if(SNAKE3_SERIAL_BACKEND STREQUAL "posix")
+  set(SNAKE3_SERIAL_BACKEND "termios")
+endif()
 if(SNAKE3_SERIAL_BACKEND STREQUAL "libserial")
   pkg_check_modules(libserial REQUIRED IMPORTED_TARGET libserial)
-elseif(SNAKE3_SERIAL_BACKEND STREQUAL "posix")
-  include_directories(BEFORE ${CMAKE_CURRENT_SOURCE_DIR}/hal/src/posix/shim)
-else()
-  message(FATAL_ERROR "SNAKE3_SERIAL_BACKEND must be libserial or posix, not '${SNAKE3_SERIAL_BACKEND}'")
+elseif(NOT SNAKE3_SERIAL_BACKEND STREQUAL "termios")
+  message(FATAL_ERROR "SNAKE3_SERIAL_BACKEND must be libserial or termios, not '${SNAKE3_SERIAL_BACKEND}'")
 endif()
 
 if(SNAKE3_BUILD_TESTS)
@@ -50,8 +50,9 @@ if(SNAKE3_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# Dependency direction (STYLE.md): gait <- Eigen only; hal <- libserial (Linux backend);
+# Dependency direction: core <- nothing; gait <- Eigen only; hal <- core, libserial (Linux backend);
 # dynamixel <- hal interfaces; sim_bus <- hal interfaces; firmware <- everything.
+add_subdirectory(core)
 add_subdirectory(hal)
 add_subdirectory(drivers/dynamixel)
 add_subdirectory(gait)

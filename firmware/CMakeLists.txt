@@ -9,8 +9,8 @@ file(GLOB SNAKE3_CONFIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/co
 if(SNAKE3_CONFIG_SOURCES)
   add_library(snake3_config STATIC ${SNAKE3_CONFIG_SOURCES})
   target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  # snake3_hal for Result<T, E> (header only); the gait link converts to the planner's types.
-  target_link_libraries(snake3_config PUBLIC snake3_hal PRIVATE yaml-cpp)
+  # snake3_core for Result<T, E> (header only); the gait link converts to the planner's types.
+  target_link_libraries(snake3_config PUBLIC snake3_core PRIVATE yaml-cpp)
   if(TARGET snake3_gait)
     target_link_libraries(snake3_config PUBLIC snake3_gait)
   endif()
@@ -23,7 +23,7 @@ if(SNAKE3_PLOT_SOURCES AND SNAKE3_WITH_PLOT)
   pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo)
   add_library(snake3_plot STATIC ${SNAKE3_PLOT_SOURCES})
   target_include_directories(snake3_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(snake3_plot PUBLIC snake3_hal PRIVATE PkgConfig::cairo)
+  target_link_libraries(snake3_plot PUBLIC snake3_core PRIVATE PkgConfig::cairo)
   snake3_target_defaults(snake3_plot)
 endif()
 

@@ -1,33 +1,32 @@
-# snake3_hal: the interfaces (header-only, no dependencies) ...
+# snake3_hal: the interfaces (header-only; Result<T, E> from snake3_core) ...
 add_library(snake3_hal INTERFACE)
 target_include_directories(snake3_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(snake3_hal INTERFACE snake3_core)
 target_compile_features(snake3_hal INTERFACE cxx_std_20)
 
-# ... and snake3_hal_linux: their Linux implementations (libserial TTY, CLOCK_MONOTONIC, GPIO).
-# Only firmware/ (and tests) link the backend; drivers and sim_bus see the interfaces only.
-# snake3_hal_posix: PosixSerialPort, the same contract on termios + ppoll() alone (no
-# third-party library). Always built (its tests run on the host); with
-# SNAKE3_SERIAL_BACKEND=posix it replaces libserial inside snake3_hal_linux.
-add_library(snake3_hal_posix STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/posix_serial_port.cpp
-                                    ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/fd_io.cpp
-                                    ${CMAKE_CURRENT_SOURCE_DIR}/src/posix/custom_baud.cpp)
-target_include_directories(snake3_hal_posix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(snake3_hal_posix PUBLIC snake3_hal)
-snake3_target_defaults(snake3_hal_posix)
-
+# ... and snake3_hal_linux: their Linux implementations (CLOCK_MONOTONIC, sysfs GPIO, and the TTY
+# serial ports). Only firmware/ (and tests) link it; drivers and sim_bus see the interfaces only.
+# TermiosPort (termios + ppoll, no third-party library) is always built (its tests run on every
+# host); LibSerialPort only with SNAKE3_SERIAL_BACKEND=libserial. hal::TtyPort, in the generated
+# snake3/hal/tty_port.hpp, is the one this build opens devices with.
 file(GLOB SNAKE3_HAL_LINUX_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/linux/*.cpp)
-if(SNAKE3_SERIAL_BACKEND STREQUAL "posix")
-  list(FILTER SNAKE3_HAL_LINUX_SOURCES EXCLUDE REGEX "/linux_serial_port\\.cpp$")
+if(SNAKE3_SERIAL_BACKEND STREQUAL "libserial")
+  set(SNAKE3_TTY_PORT_HEADER "libserial_port.hpp")
+  set(SNAKE3_TTY_PORT_CLASS "LibSerialPort")
+else()
+  list(FILTER SNAKE3_HAL_LINUX_SOURCES EXCLUDE REGEX "/libserial_port\\.cpp$")
+  set(SNAKE3_TTY_PORT_HEADER "termios_port.hpp")
+  set(SNAKE3_TTY_PORT_CLASS "TermiosPort")
 endif()
-if(SNAKE3_HAL_LINUX_SOURCES)
-  add_library(snake3_hal_linux STATIC ${SNAKE3_HAL_LINUX_SOURCES})
-  target_include_directories(snake3_hal_linux PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(snake3_hal_linux PUBLIC snake3_hal PRIVATE Threads::Threads)
-  if(SNAKE3_SERIAL_BACKEND STREQUAL "posix")
-    target_link_libraries(snake3_hal_linux PUBLIC snake3_hal_posix)
-  else()
-    # libserial configures the tty; the fd I/O (src/posix/fd_io) is shared with PosixSerialPort.
-    target_link_libraries(snake3_hal_linux PRIVATE PkgConfig::libserial snake3_hal_posix)
-  endif()
-  snake3_target_defaults(snake3_hal_linux)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/tty_port.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/include/snake3/hal/tty_port.hpp @ONLY)
+
+add_library(snake3_hal_linux STATIC ${SNAKE3_HAL_LINUX_SOURCES})
+target_include_directories(snake3_hal_linux PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                   ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_link_libraries(snake3_hal_linux PUBLIC snake3_hal PRIVATE Threads::Threads)
+if(SNAKE3_SERIAL_BACKEND STREQUAL "libserial")
+  target_link_libraries(snake3_hal_linux PRIVATE PkgConfig::libserial)
+  target_compile_definitions(snake3_hal_linux PUBLIC SNAKE3_HAVE_LIBSERIAL=1)
 endif()
+snake3_target_defaults(snake3_hal_linux)

@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 
 namespace snake3::config {
 

@@ -11,7 +11,7 @@
 #include <variant>
 #include <vector>
 
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 
 namespace snake3::plot {
 

@@ -83,6 +83,8 @@ int run_run(Args args) {
     std::fprintf(stderr, "snake3 run: %s\n", error.c_str());
     return code;
   }
+  // A device is opened here, before the runtime sizes its reply deadlines on it.
+  if (!conn->simulated() && !conn->open_or_report("run", code)) return code;
   const bool forever =
       cfg->gait.profile == config::Profile::kContinuous && cfg->gait.duration_s == 0.0;
   if (conn->simulated() && opt.duration_s < 0 && forever) {

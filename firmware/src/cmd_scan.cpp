@@ -15,11 +15,12 @@
 
 #include "cli.hpp"
 #include "command.hpp"
+#include "connection.hpp"
 #include "exit_codes.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/dxl/packet.hpp"
 #include "snake3/hal/linux_clock.hpp"
-#include "snake3/hal/linux_serial_port.hpp"
+#include "snake3/hal/tty_port.hpp"
 
 namespace snake3::app {
 namespace {
@@ -58,7 +59,7 @@ int run_scan(Args args) {
   if (const auto b = f.get("baud")) {
     const auto v = parse_int(*b);
     if (!v || *v <= 0 || *v > 4'000'000) return usage_error("--baud needs a rate in bps");
-    if (!hal::LinuxSerialPort::supported_baud(static_cast<std::uint32_t>(*v))) {
+    if (!hal::TtyPort::supported_baud(static_cast<std::uint32_t>(*v))) {
       return usage_error(fmt::format("--baud {}: not a rate termios can set", *v));
     }
     baud = static_cast<std::uint32_t>(*v);
@@ -77,13 +78,16 @@ int run_scan(Args args) {
     options.reply_margin = std::chrono::microseconds{*v};
   }
 
-  hal::LinuxSerialPort port;
+  hal::TtyPort port;
   hal::LinuxClock clock;
   hal::NoDirectionPin pin;
   if (auto s = port.open(*path, baud); !s) {
-    spdlog::error("cannot open {} at {} bps: {}", *path, baud, hal::to_string(s.error()));
+    std::fprintf(stderr, "snake3 scan: %s\n",
+                 describe_open_failure(port, *path, baud, s.error()).c_str());
     return kExitStartup;
   }
+  log_port(*path, port.info());
+  options.os_latency += port.info().extra_latency;  // a USB adapter's latency timer
   dxl::Bus bus(port, clock, pin, options);
   const bool all_bauds = f.has("all-bauds");
   const hal::Nanos t0 = clock.now();

@@ -18,7 +18,7 @@
 #include "exit_codes.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/units.hpp"
-#include "snake3/hal/linux_serial_port.hpp"
+#include "snake3/hal/tty_port.hpp"
 
 namespace snake3::app {
 namespace {
@@ -56,7 +56,7 @@ int run_set_baud(Args args) {
                  target, reg.actual_bps, reg.value, reg.error * 100);
     return kExitUsage;
   }
-  if (!f.has("sim") && !hal::LinuxSerialPort::supported_baud(target)) {
+  if (!f.has("sim") && !hal::TtyPort::supported_baud(target)) {
     std::fprintf(stderr, "snake3 set-baud: --to %u: no serial port can be set to it\n", target);
     return kExitUsage;
   }

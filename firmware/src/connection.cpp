@@ -8,7 +8,7 @@
 #include "exit_codes.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/linux_direction_pin.hpp"
-#include "snake3/hal/linux_serial_port.hpp"
+#include "snake3/hal/tty_port.hpp"
 #include "snake3/sim/virtual_bus.hpp"
 #if defined(SNAKE3_HAVE_PHYSICS)
 #include "snake3/physics/from_config.hpp"
@@ -154,7 +154,7 @@ std::unique_ptr<Connection> Connection::from_flags(const ParsedFlags& f, const c
     c->path_ = "sim:";
     return c;
   }
-  c->tty_ = std::make_unique<hal::LinuxSerialPort>();
+  c->tty_ = std::make_unique<hal::TtyPort>();
   c->port_ = c->tty_.get();
   c->own_clock_ = std::make_unique<hal::LinuxClock>();
   c->clock_ = c->own_clock_.get();
@@ -181,15 +181,48 @@ namespace snake3::app {
 
 hal::SerialStatus Connection::open() {
   if (port_->is_open()) return {};
-  return port_->open(path_, baud_);
+  auto st = port_->open(path_, baud_);
+  if (st && !simulated()) log_port(path_, port_->info());
+  return st;
 }
 
-std::unique_ptr<dxl::Bus> Connection::make_bus(const config::Config& cfg) {
+bool Connection::open_or_report(std::string_view command, int& exit_code) {
+  if (auto st = open(); !st) {
+    std::fprintf(stderr, "snake3 %.*s: %s\n", static_cast<int>(command.size()), command.data(),
+                 describe_open_failure(*port_, path_, baud_, st.error()).c_str());
+    exit_code = kExitStartup;
+    return false;
+  }
+  return true;
+}
+
+dxl::BusOptions Connection::bus_options(const config::Config& cfg) const {
   dxl::BusOptions o;
   o.echo = cfg.bus.echo;
   o.reply_margin = std::chrono::microseconds(cfg.bus.reply_margin_us);
   o.retries = cfg.bus.retries;
-  return std::make_unique<dxl::Bus>(*port_, *clock_, *pin_, o);
+  o.os_latency += port_->info().extra_latency;  // a USB adapter's latency timer
+  return o;
+}
+
+std::unique_ptr<dxl::Bus> Connection::make_bus(const config::Config& cfg) {
+  return std::make_unique<dxl::Bus>(*port_, *clock_, *pin_, bus_options(cfg));
+}
+
+std::string describe_open_failure(const hal::SerialPort& port, std::string_view path,
+                                  std::uint32_t baud, hal::SerialError error) {
+  if (!port.open_error().empty()) return port.open_error();
+  return fmt::format("cannot open {} at {} bps: {}", path, baud, hal::to_string(error));
+}
+
+void log_port(std::string_view path, const hal::PortInfo& info) {
+  if (info.extra_latency > hal::Nanos{0}) {
+    spdlog::info("port {}: {} ({}); {} us added to every reply deadline", path,
+                 hal::to_string(info.kind), info.note,
+                 std::chrono::duration_cast<std::chrono::microseconds>(info.extra_latency).count());
+  } else {
+    spdlog::info("port {}: {} ({})", path, hal::to_string(info.kind), info.note);
+  }
 }
 
 }  // namespace snake3::app
@@ -207,11 +240,7 @@ std::unique_ptr<Connection> Connection::open_from_flags(std::string_view command
                  error.c_str());
     return nullptr;
   }
-  if (auto st = conn->open(); !st) {
-    spdlog::error("cannot open {}: {}", conn->path(), hal::to_string(st.error()));
-    exit_code = kExitStartup;
-    return nullptr;
-  }
+  if (!conn->open_or_report(command, exit_code)) return nullptr;
   return conn;
 }
 

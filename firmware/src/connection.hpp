@@ -1,8 +1,8 @@
 #pragma once
 // What a subcommand talks to: `--sim` (the in-process virtual bus on simulated time, optionally
 // paced to the wall clock with --realtime, faults from --sim-chain FILE) or `--port PATH`
-// (a TTY or dxl-sim's pty: LinuxSerialPort + LinuxClock, and the configured direction pin).
-// The only place that chooses a backend (STYLE.md).
+// (a TTY or dxl-sim's pty: hal::TtyPort + LinuxClock, and the configured direction pin).
+// The only place that chooses a backend.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -33,6 +33,12 @@ namespace snake3::app {
 [[nodiscard]] std::unique_ptr<config::Config> load_config_from_flags(const ParsedFlags& f,
                                                                      bool config_optional = false);
 
+// Why `port` failed to open `path` at `baud` with `error`, in one line naming the path.
+[[nodiscard]] std::string describe_open_failure(const hal::SerialPort& port, std::string_view path,
+                                                std::uint32_t baud, hal::SerialError error);
+// Logs the kind of the port open on `path`, the latency it adds, and its note.
+void log_port(std::string_view path, const hal::PortInfo& info);
+
 class Connection {
  public:
   ~Connection();
@@ -45,18 +51,26 @@ class Connection {
   [[nodiscard]] sim::VirtualBus* virtual_bus() { return sim_.get(); }
   // The MuJoCo body behind the virtual bus (sim.backend: physics, issue 7); nullptr otherwise.
   [[nodiscard]] sim::physics::PhysicsLoadModel* physics() { return physics_; }
-  // Opens the port at baud() (for commands other than run, which opens it itself).
+  // Opens the port at baud() (nothing when open already); a TTY's kind and note (what was
+  // found or changed, such as a USB adapter's latency timer) go to the log.
   hal::SerialStatus open();
-  // A bus master on this connection with the configuration's bus options.
+  // open(), and on failure prints "snake3 <command>: <why, naming the path>" (such as
+  // "/dev/null is not a terminal (...)" or "/dev/ttyUSB0: port busy (held by PID 812)"), sets
+  // `exit_code` to 5 and returns false.
+  [[nodiscard]] bool open_or_report(std::string_view command, int& exit_code);
+  // The configuration's bus options on this port: the open port's extra latency (a USB
+  // adapter's latency timer) is added to os_latency.
+  [[nodiscard]] dxl::BusOptions bus_options(const config::Config& cfg) const;
+  // A bus master on this connection with bus_options().
   [[nodiscard]] std::unique_ptr<dxl::Bus> make_bus(const config::Config& cfg);
 
   // Builds the connection from --sim/--sim-chain/--realtime or --port/--baud. The port is not
   // opened (the runtime opens it). On error sets `error` and `exit_code` (2 usage, 5 GPIO).
   static std::unique_ptr<Connection> from_flags(const ParsedFlags& f, const config::Config& cfg,
                                                 std::string& error, int& exit_code);
-  // from_flags() then open(), for the one-shot bus commands (relax, set-id, set-baud,
-  // calibrate): on error prints "snake3 <command>: ..." (or logs the port failure), sets
-  // `exit_code` (2 usage, 5 port or GPIO) and returns nullptr.
+  // from_flags() then open_or_report(), for the one-shot bus commands (relax, set-id,
+  // set-baud, calibrate): on error prints "snake3 <command>: ...", sets `exit_code` (2 usage,
+  // 5 port or GPIO) and returns nullptr.
   static std::unique_ptr<Connection> open_from_flags(std::string_view command, const ParsedFlags& f,
                                                      const config::Config& cfg, int& exit_code);
 

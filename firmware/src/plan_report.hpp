@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "snake3/core/result.hpp"
 #include "snake3/gait/plan.hpp"
-#include "snake3/hal/result.hpp"
 
 namespace snake3::app {
 

@@ -99,6 +99,7 @@ Robot::Robot(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, c
       bus_(port, clock, pin,
            dxl::BusOptions{.echo = cfg_.bus.echo,
                            .reply_margin = microseconds(cfg_.bus.reply_margin_us),
+                           .os_latency = dxl::BusOptions{}.os_latency + port.info().extra_latency,
                            .retries = cfg_.bus.retries}),
       joints_(joint_maps(cfg_)),
       n_(static_cast<int>(joints_.size())),

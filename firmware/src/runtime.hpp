@@ -1,7 +1,7 @@
 #pragma once
 // The firmware runtime (issue 5): safe start-up, the fixed-rate gait loop, fault monitoring and
 // policies, telemetry and the run summary. Library-like: it runs on whatever port, clock and
-// direction pin it is given, so the same code drives a real TTY (LinuxSerialPort + LinuxClock),
+// direction pin it is given, so the same code drives a real TTY (hal::TtyPort + LinuxClock),
 // dxl-sim over a pty, and the in-process sim::VirtualBus on its SimClock (tests, --sim).
 //
 // Lifecycle (ros2_control's configure -> activate -> cyclic -> deactivate, STYLE.md):

@@ -4,7 +4,7 @@
 
 namespace snake3::sim {
 
-hal::SerialStatus VirtualPort::open(std::string_view /*path*/, std::uint32_t baud) {
+hal::SerialStatus VirtualPort::open_impl(std::string_view /*path*/, std::uint32_t baud) {
   if (chain_.vanished(clock_.now())) return fail(hal::SerialError::kOpenFailed);
   if (baud == 0) return fail(hal::SerialError::kBadBaud);
   chain_.set_bus_baud(baud);
@@ -12,14 +12,14 @@ hal::SerialStatus VirtualPort::open(std::string_view /*path*/, std::uint32_t bau
   return {};
 }
 
-hal::SerialStatus VirtualPort::set_baud(std::uint32_t baud) {
+hal::SerialStatus VirtualPort::set_baud_impl(std::uint32_t baud) {
   if (!open_) return fail(hal::SerialError::kNotOpen);
   if (baud == 0) return fail(hal::SerialError::kBadBaud);
   chain_.set_bus_baud(baud);
   return {};
 }
 
-hal::SerialCount VirtualPort::write(std::span<const std::uint8_t> bytes) {
+hal::SerialCount VirtualPort::write_impl(std::span<const std::uint8_t> bytes) {
   if (!open_) return fail(hal::SerialError::kNotOpen);
   if (chain_.vanished(clock_.now())) return fail(hal::SerialError::kDisconnected);
   const hal::Nanos bt = hal::wire_time(1, chain_.bus_baud());
@@ -32,7 +32,7 @@ hal::SerialCount VirtualPort::write(std::span<const std::uint8_t> bytes) {
   return bytes.size();
 }
 
-hal::SerialCount VirtualPort::read(std::span<std::uint8_t> buf, hal::Nanos deadline) {
+hal::SerialCount VirtualPort::read_impl(std::span<std::uint8_t> buf, hal::Nanos deadline) {
   if (!open_) return fail(hal::SerialError::kNotOpen);
   for (;;) {
     const hal::Nanos now = clock_.now();
@@ -49,14 +49,14 @@ hal::SerialCount VirtualPort::read(std::span<std::uint8_t> buf, hal::Nanos deadl
   }
 }
 
-hal::SerialStatus VirtualPort::flush_input() {
+hal::SerialStatus VirtualPort::flush_input_impl() {
   if (!open_) return fail(hal::SerialError::kNotOpen);
   chain_.advance_to(clock_.now());
   chain_.discard_output(clock_.now());
   return {};
 }
 
-hal::SerialStatus VirtualPort::drain_output() {
+hal::SerialStatus VirtualPort::drain_output_impl() {
   if (!open_) return fail(hal::SerialError::kNotOpen);
   if (chain_.vanished(clock_.now())) return fail(hal::SerialError::kDisconnected);
   clock_.sleep_until(tx_free_);

@@ -115,25 +115,25 @@ class TeePort final : public hal::SerialPort {
   Bytes written;
   Bytes received;
 
-  hal::SerialStatus open(std::string_view path, std::uint32_t baud) override {
+  hal::SerialStatus open_impl(std::string_view path, std::uint32_t baud) override {
     return inner_.open(path, baud);
   }
-  void close() override { inner_.close(); }
+  void close_impl() override { inner_.close(); }
   [[nodiscard]] bool is_open() const override { return inner_.is_open(); }
-  hal::SerialStatus set_baud(std::uint32_t baud) override { return inner_.set_baud(baud); }
+  hal::SerialStatus set_baud_impl(std::uint32_t baud) override { return inner_.set_baud(baud); }
   [[nodiscard]] std::uint32_t baud() const override { return inner_.baud(); }
-  hal::SerialCount write(std::span<const std::uint8_t> bytes) override {
+  hal::SerialCount write_impl(std::span<const std::uint8_t> bytes) override {
     auto r = inner_.write(bytes);
     if (r) written.insert(written.end(), bytes.begin(), bytes.begin() + static_cast<long>(*r));
     return r;
   }
-  hal::SerialCount read(std::span<std::uint8_t> buf, hal::Nanos deadline) override {
+  hal::SerialCount read_impl(std::span<std::uint8_t> buf, hal::Nanos deadline) override {
     auto r = inner_.read(buf, deadline);
     if (r) received.insert(received.end(), buf.begin(), buf.begin() + static_cast<long>(*r));
     return r;
   }
-  hal::SerialStatus flush_input() override { return inner_.flush_input(); }
-  hal::SerialStatus drain_output() override { return inner_.drain_output(); }
+  hal::SerialStatus flush_input_impl() override { return inner_.flush_input(); }
+  hal::SerialStatus drain_output_impl() override { return inner_.drain_output(); }
 
  private:
   hal::SerialPort& inner_;

@@ -58,14 +58,14 @@ class ScriptedPort final : public hal::SerialPort {
   std::vector<hal::Nanos> read_deadlines;
   int flushes = 0;
 
-  hal::SerialStatus open(std::string_view /*path*/, std::uint32_t baud) override {
+  hal::SerialStatus open_impl(std::string_view /*path*/, std::uint32_t baud) override {
     open_ = true;
     baud_ = baud;
     return {};
   }
-  void close() override { open_ = false; }
+  void close_impl() override { open_ = false; }
   [[nodiscard]] bool is_open() const override { return open_; }
-  hal::SerialStatus set_baud(std::uint32_t baud) override {
+  hal::SerialStatus set_baud_impl(std::uint32_t baud) override {
     if (rejected_baud && baud == *rejected_baud) return fail(hal::SerialError::kBadBaud);
     baud_ = baud;
     return {};
@@ -73,7 +73,7 @@ class ScriptedPort final : public hal::SerialPort {
   std::optional<std::uint32_t> rejected_baud;
   [[nodiscard]] std::uint32_t baud() const override { return baud_; }
 
-  hal::SerialCount write(std::span<const std::uint8_t> bytes) override {
+  hal::SerialCount write_impl(std::span<const std::uint8_t> bytes) override {
     if (!open_) return fail(hal::SerialError::kNotOpen);
     if (fail_write) return fail(*fail_write);
     writes.emplace_back(bytes.begin(), bytes.end());
@@ -94,7 +94,7 @@ class ScriptedPort final : public hal::SerialPort {
     return bytes.size();
   }
 
-  hal::SerialCount read(std::span<std::uint8_t> buf, hal::Nanos deadline) override {
+  hal::SerialCount read_impl(std::span<std::uint8_t> buf, hal::Nanos deadline) override {
     if (!open_) return fail(hal::SerialError::kNotOpen);
     if (fail_read) return fail(*fail_read);
     read_deadlines.push_back(deadline);
@@ -113,12 +113,12 @@ class ScriptedPort final : public hal::SerialPort {
   }
 
   // Drops what has arrived by now (later chunks are still "on the wire").
-  hal::SerialStatus flush_input() override {
+  hal::SerialStatus flush_input_impl() override {
     ++flushes;
     std::erase_if(queue_, [&](const Pending& p) { return p.arrival <= clock_.now(); });
     return {};
   }
-  hal::SerialStatus drain_output() override { return {}; }
+  hal::SerialStatus drain_output_impl() override { return {}; }
 
   // Every byte written, in order.
   [[nodiscard]] Bytes all_written() const {

@@ -9,7 +9,7 @@
 
 #include "conformance_suite.hpp"
 #include "snake3/hal/linux_clock.hpp"
-#include "snake3/hal/linux_serial_port.hpp"
+#include "snake3/hal/tty_port.hpp"
 
 namespace snake3::conformance {
 namespace {
@@ -25,7 +25,7 @@ TEST(Hil, ConformanceOnARealChain) {
   options.echo = echo_env != nullptr && std::string(echo_env) == "1";
   options.exact_values = false;  // a real servo is not at the manual's 32 degC
   hal::LinuxClock clock;
-  hal::LinuxSerialPort port;
+  hal::TtyPort port;
   const auto opened = port.open(path, options.baud);
   ASSERT_TRUE(opened) << path << ": " << hal::to_string(opened.error());
   const auto report = run_on_port(port, clock, options);

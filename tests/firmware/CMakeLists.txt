@@ -47,3 +47,8 @@ if(TARGET bench_tick)
     DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
   add_dependencies(bench_tick dxl-sim)
 endif()
+# Ports snake3 must refuse (not a terminal, held by another snake3): the real binaries.
+snake3_add_gtest(test_port_open SOURCES test_port_open.cpp LABELS integration TIMEOUT 300)
+target_compile_definitions(test_port_open PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
+add_dependencies(test_port_open snake3 dxl-sim)

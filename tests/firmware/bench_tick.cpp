@@ -27,7 +27,7 @@
 #include "snake3/dxl/units.hpp"
 #include "snake3/gait/trajectory.hpp"
 #include "snake3/hal/linux_clock.hpp"
-#include "snake3/hal/linux_serial_port.hpp"
+#include "snake3/hal/tty_port.hpp"
 #include "src/runtime.hpp"
 
 extern char** environ;
@@ -130,7 +130,7 @@ void BM_FullFeedbackLoopRateOverPty(benchmark::State& state) {
   // A pty's reader is a process the scheduler wakes at its leisure: a margin for that (as for a
   // USB adapter's latency timer), so a late wake-up costs time, not a missing-reply fault.
   cfg.bus.reply_margin_us = 20000;
-  hal::LinuxSerialPort port;
+  hal::TtyPort port;
   hal::LinuxClock clock;
   hal::NoDirectionPin pin;
   app::RunOptions opt;

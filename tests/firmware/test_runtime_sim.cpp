@@ -35,30 +35,30 @@ using testing::temp_csv;
 class UncountedPort final : public hal::SerialPort {
  public:
   explicit UncountedPort(hal::SerialPort& p) : p_(p) {}
-  hal::SerialStatus open(std::string_view path, std::uint32_t baud) override {
+  hal::SerialStatus open_impl(std::string_view path, std::uint32_t baud) override {
     test::Uncounted u;
     return p_.open(path, baud);
   }
-  void close() override { p_.close(); }
+  void close_impl() override { p_.close(); }
   [[nodiscard]] bool is_open() const override { return p_.is_open(); }
-  hal::SerialStatus set_baud(std::uint32_t b) override {
+  hal::SerialStatus set_baud_impl(std::uint32_t b) override {
     test::Uncounted u;
     return p_.set_baud(b);
   }
   [[nodiscard]] std::uint32_t baud() const override { return p_.baud(); }
-  hal::SerialCount write(std::span<const std::uint8_t> b) override {
+  hal::SerialCount write_impl(std::span<const std::uint8_t> b) override {
     test::Uncounted u;
     return p_.write(b);
   }
-  hal::SerialCount read(std::span<std::uint8_t> b, hal::Nanos d) override {
+  hal::SerialCount read_impl(std::span<std::uint8_t> b, hal::Nanos d) override {
     test::Uncounted u;
     return p_.read(b, d);
   }
-  hal::SerialStatus flush_input() override {
+  hal::SerialStatus flush_input_impl() override {
     test::Uncounted u;
     return p_.flush_input();
   }
-  hal::SerialStatus drain_output() override {
+  hal::SerialStatus drain_output_impl() override {
     test::Uncounted u;
     return p_.drain_output();
   }

@@ -40,7 +40,7 @@ class PtyPort final : public hal::SerialPort {
  public:
   PtyPort(const hal::Clock& clock) : clock_(clock) {}
   ~PtyPort() override { close(); }
-  hal::SerialStatus open(std::string_view path, std::uint32_t baud) override {
+  hal::SerialStatus open_impl(std::string_view path, std::uint32_t baud) override {
     fd_ = ::open(std::string(path).c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
     if (fd_ < 0) return fail(hal::SerialError::kOpenFailed);
     termios tio{};
@@ -50,17 +50,17 @@ class PtyPort final : public hal::SerialPort {
     baud_ = baud;
     return {};
   }
-  void close() override {
+  void close_impl() override {
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;
   }
   [[nodiscard]] bool is_open() const override { return fd_ >= 0; }
-  hal::SerialStatus set_baud(std::uint32_t baud) override {
+  hal::SerialStatus set_baud_impl(std::uint32_t baud) override {
     baud_ = baud;
     return {};
   }
   [[nodiscard]] std::uint32_t baud() const override { return baud_; }
-  hal::SerialCount write(std::span<const std::uint8_t> bytes) override {
+  hal::SerialCount write_impl(std::span<const std::uint8_t> bytes) override {
     if (fd_ < 0) return fail(hal::SerialError::kNotOpen);
     std::size_t done = 0;
     while (done < bytes.size()) {
@@ -77,7 +77,7 @@ class PtyPort final : public hal::SerialPort {
     }
     return done;
   }
-  hal::SerialCount read(std::span<std::uint8_t> buf, hal::Nanos deadline) override {
+  hal::SerialCount read_impl(std::span<std::uint8_t> buf, hal::Nanos deadline) override {
     if (fd_ < 0) return fail(hal::SerialError::kNotOpen);
     for (;;) {
       const ssize_t r = ::read(fd_, buf.data(), buf.size());
@@ -96,12 +96,12 @@ class PtyPort final : public hal::SerialPort {
       }
     }
   }
-  hal::SerialStatus flush_input() override {
+  hal::SerialStatus flush_input_impl() override {
     if (fd_ < 0) return fail(hal::SerialError::kNotOpen);
     tcflush(fd_, TCIFLUSH);
     return {};
   }
-  hal::SerialStatus drain_output() override {
+  hal::SerialStatus drain_output_impl() override {
     if (fd_ < 0) return fail(hal::SerialError::kNotOpen);
     return {};
   }

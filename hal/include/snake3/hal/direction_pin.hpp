@@ -3,7 +3,7 @@
 // Auto-direction adapters need none: NoDirectionPin does nothing.
 #include <string_view>
 
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 
 namespace snake3::hal {
 

@@ -12,7 +12,8 @@ class LinuxClock final : public Clock {
   void sleep_until(Nanos t) override;
 };
 
-// CLOCK_MONOTONIC now, for code (such as LinuxSerialPort) that shares LinuxClock's time line.
+// CLOCK_MONOTONIC now: the one reader of the monotonic clock, for code that shares LinuxClock's
+// time line (the TTY backends' read deadlines, dxl-sim's fault times).
 [[nodiscard]] Nanos monotonic_now();
 
 }  // namespace snake3::hal

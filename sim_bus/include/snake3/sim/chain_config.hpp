@@ -24,8 +24,8 @@
 #include <utility>
 #include <vector>
 
+#include "snake3/core/result.hpp"
 #include "snake3/hal/clock.hpp"
-#include "snake3/hal/result.hpp"
 #include "snake3/sim/ax12_servo.hpp"
 
 namespace snake3::sim {

@@ -21,15 +21,15 @@ class VirtualPort final : public hal::SerialPort {
 
   // Any path is accepted ("sim:", "/dev/ttyS0"): the port is the simulated bus. Fails with
   // kOpenFailed once the bus has vanished.
-  hal::SerialStatus open(std::string_view path, std::uint32_t baud) override;
-  void close() override { open_ = false; }
+  hal::SerialStatus open_impl(std::string_view path, std::uint32_t baud) override;
+  void close_impl() override { open_ = false; }
   [[nodiscard]] bool is_open() const override { return open_; }
-  hal::SerialStatus set_baud(std::uint32_t baud) override;
+  hal::SerialStatus set_baud_impl(std::uint32_t baud) override;
   [[nodiscard]] std::uint32_t baud() const override { return chain_.bus_baud(); }
-  hal::SerialCount write(std::span<const std::uint8_t> bytes) override;
-  hal::SerialCount read(std::span<std::uint8_t> buf, hal::Nanos deadline) override;
-  hal::SerialStatus flush_input() override;
-  hal::SerialStatus drain_output() override;
+  hal::SerialCount write_impl(std::span<const std::uint8_t> bytes) override;
+  hal::SerialCount read_impl(std::span<std::uint8_t> buf, hal::Nanos deadline) override;
+  hal::SerialStatus flush_input_impl() override;
+  hal::SerialStatus drain_output_impl() override;
 
   // When the last byte written so far leaves the wire.
   [[nodiscard]] hal::Nanos tx_busy_until() const { return tx_free_; }

@@ -19,12 +19,12 @@
 #include <string_view>
 #include <vector>
 
+#include "snake3/core/result.hpp"
 #include "snake3/dxl/error_bits.hpp"
 #include "snake3/dxl/packet.hpp"
 #include "snake3/dxl/status_parser.hpp"
 #include "snake3/hal/clock.hpp"
 #include "snake3/hal/direction_pin.hpp"
-#include "snake3/hal/result.hpp"
 #include "snake3/hal/serial_port.hpp"
 
 namespace snake3::dxl {

@@ -9,7 +9,7 @@
 #include <span>
 #include <string_view>
 
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 
 namespace snake3::dxl {
 

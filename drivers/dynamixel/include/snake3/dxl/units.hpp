@@ -127,7 +127,7 @@ struct BaudRegister {
 [[nodiscard]] BaudRegister bps_to_baud_register(std::uint32_t bps);
 
 // The rates the AX-12 documents (register 1, 3, 4, 7, 9, 16, 34, 103, 207), fastest first.
-// A termios port cannot set 400 000, 250 000 and 200 000 (no B-constant): see LinuxSerialPort.
+// A termios port cannot set 400 000, 250 000 and 200 000 (no B-constant): see hal::TermiosPort.
 inline constexpr std::uint32_t kAxStandardBauds[] = {1'000'000, 500'000, 400'000, 250'000, 200'000,
                                                      115'200,   57'600,  19'200,  9'600};
 

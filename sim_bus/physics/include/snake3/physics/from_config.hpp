@@ -5,7 +5,7 @@
 // CoM offset reference (rear joint in the YAML, front point in the model) is converted in one
 // place only.
 #include "config/config.hpp"
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 #include "snake3/physics/model.hpp"
 #include "snake3/physics/servo_model.hpp"
 

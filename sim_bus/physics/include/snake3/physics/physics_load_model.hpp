@@ -21,7 +21,7 @@
 #include <span>
 #include <vector>
 
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 #include "snake3/physics/world.hpp"
 #include "snake3/sim/chain.hpp"
 #include "snake3/sim/load_model.hpp"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 #include "snake3/physics/model.hpp"
 #include "snake3/physics/servo_model.hpp"
 

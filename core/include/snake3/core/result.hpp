@@ -1,5 +1,5 @@
 #pragma once
-// Errors as values at the boundaries of the control loop (STYLE.md habit 7).
+// Errors as values at the boundaries of the control loop.
 //
 // A minimal expected-like type: C++20 has no std::expected, and pulling in a library for ~80
 // lines is not worth a dependency. Result<T, E> holds either a T or an E; Result<void, E> is a

@@ -1,4 +1,4 @@
-#include "snake3/hal/posix_serial_port.hpp"
+#include "snake3/hal/termios_port.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -10,6 +10,7 @@
 #include <chrono>
 #include <ctime>
 #include <string>
+#include <utility>
 
 #include "custom_baud.hpp"
 #include "fd_io.hpp"
@@ -23,7 +24,7 @@ struct BaudEntry {
   speed_t speed;
 };
 
-// The termios rates of LinuxSerialPort's table (libserial knows exactly these).
+// The termios B-constants of Linux (libserial knows exactly these).
 constexpr std::array<BaudEntry, 29> kBauds{{
     {50, B50},           {75, B75},           {110, B110},         {134, B134},
     {150, B150},         {200, B200},         {300, B300},         {600, B600},
@@ -64,61 +65,57 @@ int close_retry(int fd) {
 
 }  // namespace
 
-PosixSerialPort::~PosixSerialPort() {
+TermiosPort::~TermiosPort() {
   close();
 }
 
-bool PosixSerialPort::supported_baud(std::uint32_t baud) {
+bool TermiosPort::supported_baud(std::uint32_t baud) {
   return find_baud(baud) != nullptr || custom_baud::in_range(baud);
 }
 
-SerialStatus PosixSerialPort::open(std::string_view path, std::uint32_t baud) {
-  close();
+SerialStatus TermiosPort::open_impl(std::string_view path, std::uint32_t baud) {
   const BaudEntry* b = find_baud(baud);
-  if (b == nullptr && !custom_baud::in_range(baud)) return fail(SerialError::kBadBaud);
   const std::string p(path);
-  int fd = -1;
-  do {
-    fd = ::open(p.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  } while (fd < 0 && errno == EINTR);
-  if (fd < 0) return fail(SerialError::kOpenFailed);
-  // Exclusive use, as libserial takes it; then the settings to restore on close().
-  if (::ioctl(fd, TIOCEXCL) != 0 || ::tcgetattr(fd, &saved_) != 0) {
-    close_retry(fd);
+  if (b == nullptr && !custom_baud::in_range(baud)) {
+    set_open_error(p + ": " + std::to_string(baud) + " bps is not a rate a UART can be set to");
+    return fail(SerialError::kBadBaud);
+  }
+  std::string why;
+  auto fd = tty::open_exclusive(p, true, sys_, why);
+  if (!fd) {
+    set_open_error(std::move(why));
+    return fail(fd.error());
+  }
+  if (::tcgetattr(*fd, &saved_) != 0) {
+    set_open_error(p + ": cannot read its termios settings");
+    (void)::ioctl(*fd, TIOCNXCL);
+    close_retry(*fd);
     return fail(SerialError::kOpenFailed);
   }
   termios t = saved_;
   make_raw(t, b != nullptr ? b->speed : B38400);  // a custom rate replaces B38400 below
-  if (::tcsetattr(fd, TCSANOW, &t) != 0 || (b == nullptr && !custom_baud::set(fd, baud))) {
-    (void)::tcsetattr(fd, TCSANOW, &saved_);
-    (void)::ioctl(fd, TIOCNXCL);
-    close_retry(fd);
+  if (::tcsetattr(*fd, TCSANOW, &t) != 0 || (b == nullptr && !custom_baud::set(*fd, baud))) {
+    set_open_error(p + ": the device refuses " + std::to_string(baud) + " bps");
+    (void)::tcsetattr(*fd, TCSANOW, &saved_);
+    (void)::ioctl(*fd, TIOCNXCL);
+    close_retry(*fd);
     return fail(SerialError::kBadBaud);
   }
-  fd_ = fd;
+  set_info(tty::describe(p, *fd, sys_));
+  fd_ = *fd;
   baud_ = baud;
-  disconnected_ = false;
   return {};
 }
 
-void PosixSerialPort::close() {
-  if (fd_ >= 0) {
-    // Fails with EIO on a hung-up device; the descriptor is released regardless.
-    (void)::tcsetattr(fd_, TCSANOW, &saved_);
-    (void)::ioctl(fd_, TIOCNXCL);
-    close_retry(fd_);
-  }
+void TermiosPort::close_impl() {
+  // Fails with EIO on a hung-up device; the descriptor (and its flock) is released regardless.
+  (void)::tcsetattr(fd_, TCSANOW, &saved_);
+  (void)::ioctl(fd_, TIOCNXCL);
+  close_retry(fd_);
   fd_ = -1;
-  disconnected_ = false;
 }
 
-bool PosixSerialPort::is_open() const {
-  return fd_ >= 0;
-}
-
-SerialStatus PosixSerialPort::set_baud(std::uint32_t baud) {
-  if (!is_open()) return fail(SerialError::kNotOpen);
-  if (disconnected_) return fail(SerialError::kDisconnected);
+SerialStatus TermiosPort::set_baud_impl(std::uint32_t baud) {
   const BaudEntry* b = find_baud(baud);
   if (b == nullptr) {
     if (!custom_baud::in_range(baud) || !custom_baud::set(fd_, baud)) {
@@ -136,28 +133,26 @@ SerialStatus PosixSerialPort::set_baud(std::uint32_t baud) {
   return {};
 }
 
-SerialCount PosixSerialPort::write(std::span<const std::uint8_t> bytes) {
-  if (!is_open()) return fail(SerialError::kNotOpen);
-  if (disconnected_) return fail(SerialError::kDisconnected);
-  return fdio::write_all(fd_, bytes, disconnected_);
+SerialCount TermiosPort::write_impl(std::span<const std::uint8_t> bytes) {
+  bool gone = false;
+  auto r = fdio::write_all(fd_, bytes, gone);
+  if (gone) mark_disconnected();
+  return r;
 }
 
-SerialCount PosixSerialPort::read(std::span<std::uint8_t> buf, Nanos deadline) {
-  if (!is_open()) return fail(SerialError::kNotOpen);
-  if (disconnected_) return fail(SerialError::kDisconnected);
-  return fdio::read_some(fd_, buf, deadline, disconnected_);
+SerialCount TermiosPort::read_impl(std::span<std::uint8_t> buf, Nanos deadline) {
+  bool gone = false;
+  auto r = fdio::read_some(fd_, buf, deadline, gone);
+  if (gone) mark_disconnected();
+  return r;
 }
 
-SerialStatus PosixSerialPort::flush_input() {
-  if (!is_open()) return fail(SerialError::kNotOpen);
-  if (disconnected_) return fail(SerialError::kDisconnected);
+SerialStatus TermiosPort::flush_input_impl() {
   if (::tcflush(fd_, TCIFLUSH) != 0) return fail(SerialError::kIo);
   return {};
 }
 
-SerialStatus PosixSerialPort::drain_output() {
-  if (!is_open()) return fail(SerialError::kNotOpen);
-  if (disconnected_) return fail(SerialError::kDisconnected);
+SerialStatus TermiosPort::drain_output_impl() {
   int r = 0;
   do {
     r = ::tcdrain(fd_);

@@ -1,7 +1,8 @@
 #pragma once
-// The file-descriptor half of a serial port, shared by LinuxSerialPort (libserial configures the
-// tty) and PosixSerialPort (termios configures it): once the fd is open and raw, writing all
-// bytes and reading with a deadline are the same poll()-based code. Private to hal/src.
+// The file-descriptor half of a serial port, shared by LibSerialPort (libserial configures the
+// tty) and TermiosPort (termios configures it): once the fd is open and raw, writing all bytes
+// and reading with a deadline are the same poll()-based code. Private to hal/src. Deadlines are
+// on CLOCK_MONOTONIC, read through monotonic_now() (linux_clock.hpp), LinuxClock's time line.
 #include <ctime>
 #include <span>
 
@@ -11,8 +12,6 @@ namespace snake3::hal::fdio {
 
 // A relative duration as a timespec for ppoll(); negative becomes zero.
 [[nodiscard]] timespec to_timespec(Nanos d);
-// CLOCK_MONOTONIC: the time line of LinuxClock and of every deadline given to read().
-[[nodiscard]] Nanos monotonic_now();
 // errno values meaning the device went away (USB unplugged, pty master closed, hang-up).
 [[nodiscard]] bool is_disconnect_errno(int e);
 

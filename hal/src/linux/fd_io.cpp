@@ -5,6 +5,8 @@
 
 #include <cerrno>
 
+#include "snake3/hal/linux_clock.hpp"
+
 namespace snake3::hal::fdio {
 
 timespec to_timespec(Nanos d) {
@@ -13,12 +15,6 @@ timespec to_timespec(Nanos d) {
   ts.tv_sec = static_cast<time_t>(d.count() / 1'000'000'000);
   ts.tv_nsec = static_cast<long>(d.count() % 1'000'000'000);
   return ts;
-}
-
-Nanos monotonic_now() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::chrono::seconds{ts.tv_sec} + Nanos{ts.tv_nsec};
 }
 
 bool is_disconnect_errno(int e) {

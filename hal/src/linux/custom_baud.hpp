@@ -2,7 +2,7 @@
 // Rates without a termios B-constant (the AX-12's 400 000, 250 000 and 200 000 bps, or the
 // servos' exact 117 647) through Linux's termios2 interface: TCSETS2 with BOTHER hands the
 // number itself to the tty driver, which computes its divisor from it (the S3C2440's UBRDIV,
-// a USB adapter's prescaler). Shared by LinuxSerialPort and PosixSerialPort; private to
+// a USB adapter's prescaler). Shared by LibSerialPort and TermiosPort; private to
 // hal/src. A translation unit of its own: <asm/termbits.h> and <termios.h> cannot be included
 // together.
 #include <cstdint>
