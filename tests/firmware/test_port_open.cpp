@@ -90,10 +90,17 @@ struct Child {
   }
 };
 
-bool wait_for(const std::string& file, const std::string& text, std::chrono::seconds timeout) {
+// True once `c`'s stderr holds `text`; false at the timeout or when `c` has exited without it
+// (the exit status is left to Child::wait).
+bool wait_for_log(const Child& c, const std::string& text, std::chrono::seconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < end) {
-    if (slurp(file).find(text) != std::string::npos) return true;
+    if (slurp(c.err).find(text) != std::string::npos) return true;
+    siginfo_t si{};
+    if (waitid(P_PID, static_cast<id_t>(c.pid), &si, WEXITED | WNOHANG | WNOWAIT) == 0 &&
+        si.si_pid == c.pid) {
+      return slurp(c.err).find(text) != std::string::npos;
+    }
     std::this_thread::sleep_for(10ms);
   }
   return false;
@@ -196,10 +203,13 @@ TEST(PortOpen, ASecondSnake3OnAHeldPortIsExit5PortBusyAndTheRunGoesOn) {
   DxlSim sim({"--ids", "1-8", "--wire-timing"});
   ASSERT_FALSE(sim.pty.empty());
   const auto csv = tmp("held.csv");
-  Child run({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
-             kLatenessBudget, "--duration", "6", "--telemetry", csv, "--no-rt"},
+  // The holder's start-up has no retries: a reply margin that a loaded host's scheduler does
+  // not exceed, so that it is the port being held that this test sees fail, nothing else.
+  Child run({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set",
+             "bus.reply_margin_us=200000", "--set", kLatenessBudget, "--duration", "6",
+             "--telemetry", csv, "--no-rt"},
             "run");
-  ASSERT_TRUE(wait_for(run.err, "approach to the first pose", 120s)) << slurp(run.err);
+  ASSERT_TRUE(wait_for_log(run, "approach to the first pose", 120s)) << slurp(run.err);
   EXPECT_NE(slurp(run.err).find("port " + sim.pty + ": pseudo-terminal"), std::string::npos)
       << slurp(run.err);
   const std::string busy = "port busy (held by PID " + std::to_string(run.pid) + ")";
