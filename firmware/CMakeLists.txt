@@ -9,7 +9,7 @@ if(SNAKE3_PLOT_SOURCES AND SNAKE3_WITH_PLOT)
   pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo)
   add_library(snake3_plot STATIC ${SNAKE3_PLOT_SOURCES})
   target_include_directories(snake3_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(snake3_plot PUBLIC snake3_hal PRIVATE PkgConfig::cairo)
+  target_link_libraries(snake3_plot PUBLIC snake3_core PRIVATE PkgConfig::cairo)
   snake3_target_defaults(snake3_plot)
 endif()
 

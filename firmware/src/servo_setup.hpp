@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "snake3/config/config.hpp"
+#include "snake3/core/result.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/dxl/joint_map.hpp"
-#include "snake3/hal/result.hpp"
 #include "snake3/hal/serial_port.hpp"
 
 namespace snake3::app {

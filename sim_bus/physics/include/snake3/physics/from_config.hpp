@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "snake3/config/config.hpp"
-#include "snake3/hal/result.hpp"
+#include "snake3/core/result.hpp"
 #include "snake3/physics/model.hpp"
 #include "snake3/physics/physics_load_model.hpp"
 #include "snake3/physics/servo_model.hpp"
