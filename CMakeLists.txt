@@ -27,6 +27,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# CLI11 (libcli11-dev, header only): the command lines of snake3, dxl-sim and the tools.
+find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 # The TTY backend behind hal::LinuxSerialPort: libserial (Debian's package) or posix (termios
 # alone, hal/src/posix: for toolchains without libserial, such as the static ARMv4T build of

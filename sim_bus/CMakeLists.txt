@@ -14,7 +14,9 @@ snake3_target_defaults(snake3_sim_bus)
 # build/bin/dxl-sim: the chain on a pseudo-terminal.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dxl_sim_main.cpp)
   add_executable(dxl-sim dxl_sim_main.cpp)
-  target_link_libraries(dxl-sim PRIVATE snake3_sim_bus spdlog::spdlog fmt::fmt)
+  # The daemon's time is hal's LinuxClock (snake3_hal_linux), the one reader of CLOCK_MONOTONIC.
+  target_link_libraries(dxl-sim PRIVATE snake3_sim_bus snake3_hal_linux CLI11::CLI11 spdlog::spdlog
+                                        fmt::fmt)
   snake3_target_defaults(dxl-sim)
   install(TARGETS dxl-sim RUNTIME DESTINATION bin)
 endif()

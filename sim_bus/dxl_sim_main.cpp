@@ -11,7 +11,8 @@
 // of a 1 Mbps chain and it goes silent, as a real one would; start the daemon with
 // --master-baud 57600 to talk to it again.
 //
-// Time is CLOCK_MONOTONIC from start-up: motion, alarms and faults (--silent 3@2.5) follow it.
+// Time is hal::LinuxClock (CLOCK_MONOTONIC) from start-up: motion, alarms and faults (--silent
+// 3@2.5) follow it.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -28,16 +29,26 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+// GCC 12 reports a false "potential null pointer dereference" inside CLI11's split() (a
+// std::vector<std::string> growing) at -O2; the header is Debian's, so the warning is
+// silenced for it alone.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <CLI/CLI.hpp>
+#pragma GCC diagnostic pop
+
 #if defined(SNAKE3_HAVE_PHYSICS)
 #include "snake3/config/config.hpp"
 #include "snake3/physics/from_config.hpp"
 #endif
+#include "snake3/hal/linux_clock.hpp"
 #include "snake3/sim/chain.hpp"
 #include "snake3/sim/chain_config.hpp"
 
@@ -49,33 +60,6 @@ namespace sim = snake3::sim;
 volatile sig_atomic_t g_stop = 0;
 extern "C" void on_signal(int /*sig*/) {
   g_stop = 1;
-}
-
-constexpr const char* kUsage =
-    "usage: dxl-sim [options]\n"
-    "  --ids LIST          servo IDs, e.g. 1-8 or 1,3,5-7 (default 1-8, or the config's)\n"
-    "  --baud N            the servos' initial baud: N <= 254 is the Baud Rate register value\n"
-    "                      (1 = 1 Mbps), N > 254 is bits per second (57600 -> register 34)\n"
-    "  --master-baud BPS   the rate the master uses (default: the servos' rate); servos more\n"
-    "                      than 3 % off it hear nothing\n"
-    "  --config FILE       chain description (YAML); flags given as well override it\n"
-    "  --physics ROBOT     the horns move a MuJoCo body built from this snake3 config (issue 7)\n"
-    "  --link PATH         make a symlink PATH -> the slave pty (removed at exit)\n"
-    "  --echo              send every received byte back first (TX/RX-tied wiring)\n"
-    "  --wire-timing       hold each reply for its return delay and wire time\n"
-    "  --log FILE          every packet in and out, decoded, one line each\n"
-    "  --seed N            seed of the fault draws (default 1)\n"
-    "  --drop P            drop a reply with probability P\n"
-    "  --corrupt P         flip a bit of a reply byte with probability P\n"
-    "  --delay-us N        delay every reply by N µs\n"
-    "  --silent ID@T       servo ID goes silent T s after start (repeatable)\n"
-    "  --stuck ID@T        servo ID stops moving at T s (repeatable)\n"
-    "  --alarm ID:KIND@T   KIND = overload|overheat|voltage raised at T s (repeatable)\n"
-    "  --vanish-at T       close the pty at T s: the bus disappears\n";
-
-int usage_error(const std::string& msg) {
-  std::fprintf(stderr, "dxl-sim: %s\n%s", msg.c_str(), kUsage);
-  return 2;
 }
 
 std::optional<double> to_double(std::string_view s) {
@@ -109,16 +93,23 @@ std::optional<sim::TimedFault> timed_fault(std::string_view s) {
   return sim::TimedFault{static_cast<std::uint8_t>(*id), seconds_to_ns(*t)};
 }
 
-Nanos mono_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return Nanos{static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec};
+// "2:overload@0.5" -> {2, overload, 0.5 s}
+std::optional<sim::AlarmFault> alarm_fault(std::string_view s) {
+  const auto colon = s.find(':');
+  if (colon == std::string_view::npos) return std::nullopt;
+  const auto rest = s.substr(colon + 1);
+  const auto at = rest.find('@');
+  if (at == std::string_view::npos) return std::nullopt;
+  auto kind = sim::parse_alarm_kind(rest.substr(0, at));
+  auto f = timed_fault(std::string(s.substr(0, colon)) + std::string(rest.substr(at)));
+  if (!kind || !f) return std::nullopt;
+  return sim::AlarmFault{f->id, *kind, f->at};
 }
 
 struct Options {
   std::optional<std::string> config, link, log, physics;
   std::optional<std::vector<int>> ids;
-  std::optional<std::uint8_t> baud_reg;
+  std::optional<long long> baud;
   std::optional<std::uint32_t> master_baud;
   bool echo = false, wire_timing = false;
   std::optional<std::uint64_t> seed;
@@ -129,98 +120,155 @@ struct Options {
   std::optional<double> vanish_at;
 };
 
-// Returns an error message, or "" when parsed. "help" asks for the usage text.
-std::string parse_args(int argc, char** argv, Options& o) {
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    std::string_view v;
-    const bool has_eq = a.find('=') != std::string_view::npos;
-    if (has_eq) {
-      v = a.substr(a.find('=') + 1);
-      a = a.substr(0, a.find('='));
-    }
-    const auto value = [&]() -> std::optional<std::string_view> {
-      if (has_eq) return v;
-      if (i + 1 >= argc) return std::nullopt;
-      return std::string_view(argv[++i]);
-    };
-    if (a == "--help" || a == "-h") return "help";
-    if (a == "--echo") {
-      o.echo = true;
-      continue;
-    }
-    if (a == "--wire-timing") {
-      o.wire_timing = true;
-      continue;
-    }
-    auto val = value();
-    if (!val) return std::string(a) + " needs a value";
-    const std::string_view x = *val;
-    const std::string bad = std::string("bad value for ") + std::string(a) + ": " + std::string(x);
-    if (a == "--config") {
-      o.config = std::string(x);
-    } else if (a == "--physics") {
-      o.physics = std::string(x);
-    } else if (a == "--link") {
-      o.link = std::string(x);
-    } else if (a == "--log") {
-      o.log = std::string(x);
-    } else if (a == "--ids") {
-      o.ids = sim::parse_ids(x);
-      if (!o.ids) return bad;
-    } else if (a == "--baud") {
-      auto n = to_int(x);
-      if (!n || *n < 0) return bad;
-      if (*n <= 254) {
-        o.baud_reg = static_cast<std::uint8_t>(*n);
-      } else {
-        const auto bps = static_cast<std::uint32_t>(*n);
-        const std::uint8_t r = sim::bps_to_baud_reg(bps);
-        if (!sim::baud_compatible(sim::baud_reg_to_bps(r), bps)) {
-          return bad + " (no AX-12 rate within 3 %)";
+// Validators: each value is checked by the same function that converts it after parsing, so
+// what passes the check always converts (CLI11's own integer parsing would take "010" as octal).
+CLI::Validator integer_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) -> std::string {
+        const auto n = to_int(v);
+        if (!n) return "'" + v + "' is not an integer";
+        if (*n < lo || *n > hi) {
+          return "'" + v + "' is out of range " + std::to_string(lo) + ".." + std::to_string(hi);
         }
-        o.baud_reg = r;
-        if (!o.master_baud) o.master_baud = bps;
-      }
-    } else if (a == "--master-baud") {
-      auto n = to_int(x);
-      if (!n || *n <= 0 || *n > 4'000'000) return bad;
-      o.master_baud = static_cast<std::uint32_t>(*n);
-    } else if (a == "--seed") {
-      auto n = to_int(x);
-      if (!n || *n < 0) return bad;
-      o.seed = static_cast<std::uint64_t>(*n);
-    } else if (a == "--drop" || a == "--corrupt") {
-      auto p = to_double(x);
-      if (!p || *p < 0 || *p > 1) return bad + " (a probability 0..1)";
-      (a == "--drop" ? o.drop : o.corrupt) = *p;
-    } else if (a == "--delay-us") {
-      auto n = to_int(x);
-      if (!n || *n < 0) return bad;
-      o.delay_us = *n;
-    } else if (a == "--silent" || a == "--stuck") {
-      auto f = timed_fault(x);
-      if (!f) return bad + " (expected ID@SECONDS)";
-      (a == "--silent" ? o.silent : o.stuck).push_back(*f);
-    } else if (a == "--alarm") {
-      const auto colon = x.find(':');
-      if (colon == std::string_view::npos) return bad + " (expected ID:KIND@SECONDS)";
-      const auto rest = x.substr(colon + 1);
-      const auto at = rest.find('@');
-      if (at == std::string_view::npos) return bad + " (expected ID:KIND@SECONDS)";
-      auto kind = sim::parse_alarm_kind(rest.substr(0, at));
-      auto f = timed_fault(std::string(x.substr(0, colon)) + std::string(rest.substr(at)));
-      if (!kind || !f) return bad + " (expected ID:overload|overheat|voltage@SECONDS)";
-      o.alarms.push_back({f->id, *kind, f->at});
-    } else if (a == "--vanish-at") {
-      auto t = to_double(x);
-      if (!t || *t < 0) return bad;
-      o.vanish_at = *t;
-    } else {
-      return "unknown option " + std::string(a);
+        return {};
+      },
+      "", "integer");
+}
+
+CLI::Validator number_in(double lo, double hi, const std::string& what) {
+  return CLI::Validator(
+      [lo, hi, what](std::string& v) -> std::string {
+        const auto x = to_double(v);
+        if (!x || *x < lo || *x > hi) return "'" + v + "' is not " + what;
+        return {};
+      },
+      "", "number");
+}
+
+template <class Parse>
+CLI::Validator shaped(Parse parse, const std::string& shape) {
+  return CLI::Validator(
+      [parse, shape](std::string& v) -> std::string {
+        if (!parse(v)) return "'" + v + "' is not " + shape;
+        return {};
+      },
+      "", "shape");
+}
+
+// Parses the command line into `o`. Returns nullopt to go on, or the exit code: 0 after
+// --help, 2 for every usage error (unknown flag, bad value, missing value), with a message.
+std::optional<int> parse_args(int argc, char** argv, Options& o) {
+  CLI::App app{
+      "dxl-sim: a chain of virtual AX-12 servos behind a pseudo-terminal. The first line of "
+      "stdout is the slave path; serves until SIGINT/SIGTERM (exit 0).",
+      "dxl-sim"};
+  app.get_formatter()->column_width(28);
+  const auto text = [](std::optional<std::string>& out) {
+    return [&out](const std::string& v) { out = v; };
+  };
+  app.add_option_function<std::string>(
+         "--ids", [&o](const std::string& v) { o.ids = sim::parse_ids(v); },
+         "servo IDs, e.g. 1-8 or 1,3,5-7 (default 1-8, or the config's)")
+      ->type_name("LIST")
+      ->check(shaped([](const std::string& v) { return sim::parse_ids(v).has_value(); },
+                     "an ID list (1-8, 1,3,5-7)"));
+  app.add_option_function<std::string>(
+         "--baud", [&o](const std::string& v) { o.baud = *to_int(v); },
+         "the servos' initial baud: N <= 254 is the Baud Rate register value (1 = 1 Mbps), "
+         "N > 254 is bits per second (57600 -> register 34)")
+      ->type_name("N")
+      ->check(integer_in(0, 4'000'000));
+  app.add_option_function<std::string>(
+         "--master-baud",
+         [&o](const std::string& v) { o.master_baud = static_cast<std::uint32_t>(*to_int(v)); },
+         "the rate the master uses (default: the servos' rate); servos more than 3 % off it hear "
+         "nothing")
+      ->type_name("BPS")
+      ->check(integer_in(1, 4'000'000));
+  app.add_option_function<std::string>("--config", text(o.config),
+                                       "chain description (YAML); flags given as well override it")
+      ->type_name("FILE");
+  app.add_option_function<std::string>(
+         "--physics", text(o.physics),
+         "the horns move a MuJoCo body built from this snake3 configuration")
+      ->type_name("ROBOT.yaml");
+  app.add_option_function<std::string>("--link", text(o.link),
+                                       "make a symlink PATH -> the slave pty (removed at exit)")
+      ->type_name("PATH");
+  app.add_flag("--echo", o.echo, "send every received byte back first (TX/RX-tied wiring)");
+  app.add_flag("--wire-timing", o.wire_timing,
+               "hold each reply for its return delay and wire time");
+  app.add_option_function<std::string>("--log", text(o.log),
+                                       "every packet in and out, decoded, one line each")
+      ->type_name("FILE");
+  app.add_option_function<std::string>(
+         "--seed", [&o](const std::string& v) { o.seed = static_cast<std::uint64_t>(*to_int(v)); },
+         "seed of the fault draws (default 1)")
+      ->type_name("N")
+      ->check(integer_in(0, std::numeric_limits<long long>::max()));
+  app.add_option_function<std::string>(
+         "--drop", [&o](const std::string& v) { o.drop = *to_double(v); },
+         "drop a reply with probability P")
+      ->type_name("P")
+      ->check(number_in(0.0, 1.0, "a probability 0..1"));
+  app.add_option_function<std::string>(
+         "--corrupt", [&o](const std::string& v) { o.corrupt = *to_double(v); },
+         "flip a bit of a reply byte with probability P")
+      ->type_name("P")
+      ->check(number_in(0.0, 1.0, "a probability 0..1"));
+  app.add_option_function<std::string>(
+         "--delay-us", [&o](const std::string& v) { o.delay_us = *to_int(v); },
+         "delay every reply by N µs")
+      ->type_name("N")
+      ->check(integer_in(0, 10'000'000));
+  const auto timed = [&app](const char* name, std::vector<sim::TimedFault>& out, const char* what) {
+    app.add_option_function<std::vector<std::string>>(
+           name,
+           [&out](const std::vector<std::string>& v) {
+             for (const auto& x : v) out.push_back(*timed_fault(x));
+           },
+           what)
+        ->check(shaped([](const std::string& v) { return timed_fault(v).has_value(); },
+                       "ID@SECONDS (ID 0..253, SECONDS >= 0)"))
+        ->type_name("ID@T")
+        ->expected(1)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  };
+  timed("--silent", o.silent, "servo ID goes silent T s after start (repeatable)");
+  timed("--stuck", o.stuck, "servo ID stops moving at T s (repeatable)");
+  app.add_option_function<std::vector<std::string>>(
+         "--alarm",
+         [&o](const std::vector<std::string>& v) {
+           for (const auto& x : v) o.alarms.push_back(*alarm_fault(x));
+         },
+         "KIND = overload|overheat|voltage raised at T s (repeatable)")
+      ->type_name("ID:KIND@T")
+      ->check(shaped([](const std::string& v) { return alarm_fault(v).has_value(); },
+                     "ID:overload|overheat|voltage@SECONDS"))
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option_function<std::string>(
+         "--vanish-at", [&o](const std::string& v) { o.vanish_at = *to_double(v); },
+         "close the pty at T s: the bus disappears")
+      ->type_name("T")
+      ->check(number_in(0.0, std::numeric_limits<double>::max(), "a time >= 0 s"));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "dxl-sim: %s\nRun 'dxl-sim --help' for the options.\n", e.what());
+    return 2;
+  }
+  if (o.baud && *o.baud > 254) {
+    const auto bps = static_cast<std::uint32_t>(*o.baud);
+    const std::uint8_t r = sim::bps_to_baud_reg(bps);
+    if (!sim::baud_compatible(sim::baud_reg_to_bps(r), bps)) {
+      std::fprintf(stderr, "dxl-sim: --baud: %u bps: no AX-12 rate within 3 %%\n", bps);
+      return 2;
     }
   }
-  return "";
+  return std::nullopt;
 }
 
 bool set_raw(int fd) {
@@ -250,13 +298,7 @@ void write_all(int fd, const std::uint8_t* data, std::size_t n) {
 
 int main(int argc, char** argv) {
   Options opt;
-  if (const std::string e = parse_args(argc, argv, opt); !e.empty()) {
-    if (e == "help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    return usage_error(e);
-  }
+  if (const auto done = parse_args(argc, argv, opt)) return *done;
 
   sim::ChainConfig cfg = sim::ChainConfig::with_ids({1, 2, 3, 4, 5, 6, 7, 8});
   cfg.wire_timing = false;
@@ -280,9 +322,19 @@ int main(int argc, char** argv) {
     }
     cfg.servos = std::move(servos);
   }
-  if (opt.baud_reg) {
-    for (auto& s : cfg.servos) s.registers.emplace_back(sim::reg::kBaudRate, *opt.baud_reg);
-    if (!opt.master_baud) opt.master_baud = sim::baud_reg_to_bps(*opt.baud_reg);
+  if (opt.baud) {
+    // <= 254: the register value; above: bits per second (checked to have an AX-12 rate), which
+    // is then also the master's rate unless --master-baud says otherwise.
+    std::uint8_t baud_reg = 0;
+    if (*opt.baud <= 254) {
+      baud_reg = static_cast<std::uint8_t>(*opt.baud);
+    } else {
+      const auto bps = static_cast<std::uint32_t>(*opt.baud);
+      baud_reg = sim::bps_to_baud_reg(bps);
+      if (!opt.master_baud) opt.master_baud = bps;
+    }
+    for (auto& s : cfg.servos) s.registers.emplace_back(sim::reg::kBaudRate, baud_reg);
+    if (!opt.master_baud) opt.master_baud = sim::baud_reg_to_bps(baud_reg);
   }
   if (opt.master_baud) cfg.bus_baud = *opt.master_baud;
   if (opt.echo) cfg.echo = true;
@@ -345,7 +397,8 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   // Fault times count from the moment the path is printed.
-  const Nanos start = mono_now();
+  const snake3::hal::LinuxClock clock;
+  const Nanos start = clock.now();
   std::printf("%s\n", slave_path.c_str());
   std::fflush(stdout);
 
@@ -395,7 +448,7 @@ int main(int argc, char** argv) {
   std::uint8_t buf[4096];
   std::uint8_t out[4096];
   while (g_stop == 0) {
-    Nanos now = mono_now() - start;
+    Nanos now = clock.now() - start;
     // Sleep until the next thing due (a reply byte, a timed fault, the vanish time), at most
     // 50 ms so that motion-driven alarms are seen promptly.
     Nanos wait = std::chrono::milliseconds(50);
@@ -414,7 +467,7 @@ int main(int argc, char** argv) {
     pollfd pfd{vanished ? -1 : master, POLLIN, 0};
     const int pr = ppoll(&pfd, 1, &ts, nullptr);
     if (pr < 0 && errno != EINTR) break;
-    now = mono_now() - start;
+    now = clock.now() - start;
     if (!vanished && chain.vanished(now)) {
       // The bus disappears: the pty closes under the master's feet.
       ::close(master);

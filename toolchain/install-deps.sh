@@ -10,9 +10,10 @@ packages=(
   libeigen3-dev      # gait/: dynamics
   libspdlog-dev libfmt-dev   # logging (firmware only)
   libyaml-cpp-dev    # configuration files and dxl-sim chain descriptions
+  libcli11-dev       # command lines of snake3, dxl-sim and the tools (header only)
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev      # snake3 plan --plot: PNG plots with anti-aliased text
-  libmujoco-dev libqhull-dev   # optional: sim.backend physics (issue 7); MuJoCo's CMake package needs qhull
+  libmujoco-dev libqhull-dev   # optional: sim.backend physics; MuJoCo's CMake package needs qhull
   clang-14 libfuzzer-14-dev libclang-rt-14-dev   # the status-parser fuzzer
   clang-format clang-tidy
 )

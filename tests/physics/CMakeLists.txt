@@ -1,4 +1,4 @@
-# tests/physics/: the MuJoCo model and the AX-12 law behind the physics backend (issue 7).
+# tests/physics/: the MuJoCo model and the AX-12 law behind the physics backend.
 # Only when snake3_physics exists (libmujoco-dev installed).
 if(NOT TARGET snake3_physics)
   return()
@@ -25,4 +25,11 @@ if(TARGET snake3_physics_bus AND TARGET snake3_gait AND TARGET snake3_dynamixel)
     target_compile_definitions(bench_physics PRIVATE SNAKE3_BENCH_FIRMWARE=1
       SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
+endif()
+# snake3-physics's command line (the program exists with MuJoCo and cairo).
+if(TARGET snake3-physics)
+  snake3_add_gtest(test_physics_cli SOURCES test_physics_cli.cpp LABELS integration)
+  target_compile_definitions(test_physics_cli PRIVATE SNAKE3_PHYSICS_BIN="$<TARGET_FILE:snake3-physics>"
+    SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_physics_cli snake3-physics)
 endif()

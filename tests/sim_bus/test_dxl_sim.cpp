@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../support/subprocess.hpp"
 #include "pty_port.hpp"
 #include "raw_master.hpp"
 
@@ -181,6 +182,64 @@ TEST(DxlSim, BadOptionsAreUsageErrors) {
   DxlSim sim({"--drop", "2"});
   EXPECT_TRUE(sim.path().empty());
   EXPECT_EQ(sim.stop(), 2);
+}
+
+// Every usage error exits 2 before a pty is opened (nothing on stdout) and names the flag.
+TEST(DxlSim, EveryUsageErrorExits2WithAMessageNamingTheFlag) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string names;  // what the message must mention
+  };
+  const Case cases[] = {
+      {{"--no-such-flag"}, "--no-such-flag"},
+      {{"--seed", "abc"}, "--seed"},
+      {{"--seed", "-1"}, "--seed"},
+      {{"--seed", "1.5"}, "--seed"},
+      {{"--ids"}, "--ids"},  // missing value
+      {{"--ids", "1-x"}, "--ids"},
+      {{"--drop", "2"}, "--drop"},  // not a probability
+      {{"--drop", "nan"}, "--drop"},
+      {{"--corrupt", "-0.1"}, "--corrupt"},
+      {{"--delay-us", "5ms"}, "--delay-us"},
+      {{"--master-baud", "0"}, "--master-baud"},
+      {{"--baud", "300000"}, "--baud"},   // no AX-12 rate within 3 %
+      {{"--silent", "3"}, "--silent"},    // ID@T expected
+      {{"--stuck", "300@1"}, "--stuck"},  // not a servo ID
+      {{"--alarm", "2:melt@1"}, "--alarm"},
+      {{"--vanish-at", "-1"}, "--vanish-at"},
+      {{"--vanish-at", "inf"}, "--vanish-at"},
+      {{"stray"}, "stray"},  // no positional arguments
+  };
+  for (const auto& c : cases) {
+    const auto r = snake3::test::run_program(DXL_SIM_PATH, c.args);
+    std::string joined;
+    for (const auto& a : c.args) joined += a + " ";
+    EXPECT_EQ(r.exit_code, 2) << joined << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << joined << ": printed " << r.out;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << joined << ": " << r.err;
+  }
+}
+
+TEST(DxlSim, HelpListsEveryFlagAndExits0) {
+  const auto r = snake3::test::run_program(DXL_SIM_PATH, {"--help"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* flag : {"--ids", "--baud", "--master-baud", "--config", "--physics", "--link",
+                           "--echo", "--wire-timing", "--log", "--seed", "--drop", "--corrupt",
+                           "--delay-us", "--silent", "--stuck", "--alarm", "--vanish-at"}) {
+    EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing from\n" << r.out;
+  }
+}
+
+// The forms the hand-written parser took stay: --flag=value, and a bps --baud that sets the
+// master's rate too.
+TEST(DxlSim, FlagEqualsValueAndBaudInBpsStillWork) {
+  DxlSim sim({"--ids=1", "--baud=57600"});
+  MonoClock clock;
+  PtyPort port(clock);
+  ASSERT_FALSE(sim.path().empty());
+  ASSERT_TRUE(port.open(sim.path(), 57600));
+  EXPECT_EQ(tx(port, clock, packet(1, 0x02, {4, 1}), 200ms), hex("FF FF 01 03 00 22 D9"));
+  EXPECT_EQ(sim.stop(), 0);
 }
 
 }  // namespace

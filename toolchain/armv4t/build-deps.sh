@@ -14,6 +14,7 @@
 #            and source packages are not reachable): the project's own replacement,
 #            toolchain/armv4t/yaml-cpp-lite, installed as the CMake package yaml-cpp (target
 #            yaml-cpp), its tests run under qemu-arm -cpu ti925t (see docs/armv4t.md).
+#   cli11    libcli11-dev's headers and CMake package (CLI11::CLI11), as shipped: header only.
 #   libserial: none; the ARMv4T build uses hal/src/posix (SNAKE3_SERIAL_BACKEND=posix).
 # Stamps and logs as in build-toolchain.sh (stamps/deps-<name>.done, logs/deps-<name>.log).
 #   toolchain/armv4t/build-deps.sh [--force NAME]
@@ -21,7 +22,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=toolchain/armv4t/env.sh
 source "${here}/env.sh"
-readonly DEPS=(eigen fmt spdlog gtest yaml-cpp)
+readonly DEPS=(eigen fmt spdlog gtest yaml-cpp cli11)
 JOBS="${JOBS:-2}"
 BUILD="${SNAKE3_ARMV4T_DIR}/build"
 STAMPS="${BUILD}/stamps"
@@ -129,6 +130,18 @@ endif()
 CEOF
   version_file spdlog "${ver}"
   echo "spdlog ${ver} header-only"
+}
+
+dep_cli11() {
+  # Header only; its CMake package finds the headers relative to itself, so the sysroot copy
+  # of usr/share/cmake/CLI11 points at the sysroot's usr/include/CLI.
+  local x
+  x="$(unpack libcli11-dev)"
+  mkdir -p "${SYSROOT}/usr/include" "${SYSROOT}/usr/share/cmake"
+  rm -rf "${SYSROOT}/usr/include/CLI" "${SYSROOT}/usr/share/cmake/CLI11"
+  cp -a "${x}/usr/include/CLI" "${SYSROOT}/usr/include/"
+  cp -a "${x}/usr/share/cmake/CLI11" "${SYSROOT}/usr/share/cmake/"
+  ls "${SYSROOT}/usr/share/cmake/CLI11"
 }
 
 dep_gtest() {

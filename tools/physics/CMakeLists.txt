@@ -11,5 +11,6 @@ if(NOT physics_cairo_FOUND)
   return()
 endif()
 add_executable(snake3-physics main.cpp drive.cpp plot.cpp)
-target_link_libraries(snake3-physics PRIVATE snake3_physics_config snake3_gait PkgConfig::physics_cairo)
+target_link_libraries(snake3-physics PRIVATE snake3_physics_config snake3_gait CLI11::CLI11
+                                             PkgConfig::physics_cairo)
 snake3_target_defaults(snake3-physics)

@@ -1,4 +1,4 @@
-// snake3-physics: the comparisons of issue 7 on the MuJoCo model of the FUM Snake-3, driven
+// snake3-physics: the comparisons with the paper on the MuJoCo model of the FUM Snake-3, driven
 // straight from the gait's trajectory (goals at the firmware's loop rate, the AX-12 law and the
 // physics in between). Each command prints its numbers (stdout) and writes a PNG and a CSV.
 //
@@ -12,12 +12,23 @@
 //   100 Hz = the firmware's loop for crawl and speed; 1000 Hz for the figures, so that the
 //   torque's rate of change shows the contacts rather than the 10 ms steps of the goal)
 // Exit codes: 0 ok, 2 usage or configuration, 3 the physics model failed.
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
+
+// GCC 12 reports a false "potential null pointer dereference" inside CLI11's split() (a
+// std::vector<std::string> growing) at -O2; the header is Debian's, so the warning is
+// silenced for it alone.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <CLI/CLI.hpp>
+#pragma GCC diagnostic pop
 
 #include "drive.hpp"
 #include "plot.hpp"
@@ -51,42 +62,86 @@ struct Setup {
   sim::physics::PhysicsInputs physics;
 };
 
-int usage(const char* why) {
-  std::fprintf(stderr,
-               "snake3-physics: %s\nusage: snake3-physics mjcf|crawl|speed|fig7|fig11|fig14 "
-               "[--config FILE] [--set key=value]... [--out DIR] [--dt S] [--rate HZ] "
-               "[--duration S] [--csv FILE]\n",
-               why);
-  return 2;
+// A finite number >= 0 (0 = the command's default); CLI11 alone would take "nan" or "inf".
+CLI::Validator non_negative(const char* what) {
+  return CLI::Validator(
+      [what](std::string& v) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double x = std::strtod(v.c_str(), &end);
+        if (v.empty() || errno != 0 || end != v.c_str() + v.size() || !std::isfinite(x) ||
+            x < 0.0) {
+          return "'" + v + "' is not " + what;
+        }
+        return {};
+      },
+      "", "non-negative");
 }
 
-bool parse(int argc, char** argv, Options& o) {
-  if (argc < 2) return false;
-  o.command = argv[1];
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (!has_value) return false;
-    const std::string v = argv[++i];
-    if (a == "--config") {
-      o.config_path = v;
-    } else if (a == "--set") {
-      o.overrides.push_back(v);
-    } else if (a == "--out") {
-      o.out_dir = v;
-    } else if (a == "--csv") {
-      o.csv = v;
-    } else if (a == "--dt") {
-      o.dt_s = std::stod(v);
-    } else if (a == "--rate") {
-      o.rate_hz = std::stod(v);
-    } else if (a == "--duration") {
-      o.duration_s = std::stod(v);
-    } else {
-      return false;
-    }
+// Parses the command line. Returns nullopt to go on, or the exit code: 0 after --help, 2 for
+// every usage error (unknown command or flag, bad number, missing value), with a message.
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  CLI::App app{
+      "snake3-physics: the MuJoCo model of the FUM Snake-3 driven straight from the gait's "
+      "trajectory. Each command prints its numbers and writes a PNG (and a CSV).",
+      "snake3-physics"};
+  // At most one command; what is left over (an unknown command or flag) is reported below in
+  // words naming it.
+  app.require_subcommand(0, 1);
+  app.allow_extras();
+  app.fallthrough();  // the common options below are accepted after the command as well
+  app.add_option("--config", o.config_path, "robot configuration (YAML)")
+      ->type_name("FILE")
+      ->capture_default_str();
+  app.add_option("--set", o.overrides, "override a configuration key (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--out", o.out_dir, "folder of the PNGs")->type_name("DIR")->capture_default_str();
+  app.add_option("--csv", o.csv, "crawl: write the trace to this CSV file")->type_name("FILE");
+  app.add_option("--dt", o.dt_s, "physics step in s (0 = the model's default)")
+      ->type_name("S")
+      ->check(non_negative("a time step >= 0 s"));
+  app.add_option("--rate", o.rate_hz,
+                 "goal rate in Hz (0 = 100 Hz for crawl and speed, 1000 Hz for the figures)")
+      ->type_name("HZ")
+      ->check(non_negative("a rate >= 0 Hz"));
+  app.add_option("--duration", o.duration_s, "run length in s (0 = the gait's duration)")
+      ->type_name("S")
+      ->check(non_negative("a duration >= 0 s"));
+  static constexpr std::pair<const char*, const char*> commands[] = {
+      {"mjcf", "print the generated MuJoCo model (MJCF)"},
+      {"crawl", "one run of the configured gait: travel, speed, joint torques"},
+      {"speed", "K_n = 2: CoM speed over wave periods x winding angles"},
+      {"fig7", "joint torques: physics against the Lagrange model (the plan)"},
+      {"fig11", "flat against rounded link ends (peak torque, torque rate)"},
+      {"fig14", "K_n = 1, 1.5, 2: CoM travel and height, joint torque"},
+  };
+  for (const auto& [name, what] : commands) {
+    app.add_subcommand(name, what)->callback([&o, n = std::string(name)] { o.command = n; });
   }
-  return true;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "snake3-physics: %s\nRun 'snake3-physics --help' for the options.\n",
+                 e.what());
+    return 2;
+  }
+  std::string names;
+  for (const auto& c : commands) names += (names.empty() ? "" : "|") + std::string(c.first);
+  if (const auto extra = app.remaining(true); !extra.empty()) {
+    std::fprintf(
+        stderr, "snake3-physics: unknown %s '%s'\nRun 'snake3-physics --help' for the options.\n",
+        extra.front().rfind('-', 0) == 0 ? "option" : "command or argument", extra.front().c_str());
+    return 2;
+  }
+  if (o.command.empty()) {
+    std::fprintf(stderr, "snake3-physics: a command is required: %s\n", names.c_str());
+    return 2;
+  }
+  return std::nullopt;
 }
 
 // The configuration with extra overrides (e.g. a K_n of a sweep) on top of the user's.
@@ -473,12 +528,11 @@ int cmd_fig11(const Options& o) {
 
 int main(int argc, char** argv) {
   Options o;
-  if (!parse(argc, argv, o)) return usage("bad arguments");
+  if (const auto done = parse(argc, argv, o)) return *done;
   if (o.command == "mjcf") return cmd_mjcf(o);
   if (o.command == "crawl") return cmd_crawl(o);
   if (o.command == "speed") return cmd_speed(o);
   if (o.command == "fig7") return cmd_fig7(o);
   if (o.command == "fig11") return cmd_fig11(o);
-  if (o.command == "fig14") return cmd_fig14(o);
-  return usage(("unknown command " + o.command).c_str());
+  return cmd_fig14(o);
 }
