@@ -83,9 +83,9 @@ Nanos seconds_to_ns(double s) {
   return Nanos{static_cast<std::int64_t>(std::llround(s * 1e9))};
 }
 
-// "3@2.5" -> {3, 2.5 s}
+// "3@2.5" (or "3:2.5") -> {3, 2.5 s}
 std::optional<sim::TimedFault> timed_fault(std::string_view s) {
-  const auto at = s.find('@');
+  const auto at = s.find_first_of("@:");
   if (at == std::string_view::npos) return std::nullopt;
   auto id = to_int(s.substr(0, at));
   auto t = to_double(s.substr(at + 1));
@@ -115,7 +115,7 @@ struct Options {
   std::optional<std::uint64_t> seed;
   std::optional<double> drop, corrupt;
   std::optional<long long> delay_us;
-  std::vector<sim::TimedFault> silent, stuck;
+  std::vector<sim::TimedFault> silent, stuck, torque_off, brownout;
   std::vector<sim::AlarmFault> alarms;
   std::optional<double> vanish_at;
 };
@@ -229,13 +229,18 @@ std::optional<int> parse_args(int argc, char** argv, Options& o) {
            },
            what)
         ->check(shaped([](const std::string& v) { return timed_fault(v).has_value(); },
-                       "ID@SECONDS (ID 0..253, SECONDS >= 0)"))
+                       "ID@SECONDS (ID 0..253, SECONDS >= 0; ID:SECONDS too)"))
         ->type_name("ID@T")
         ->expected(1)
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   };
   timed("--silent", o.silent, "servo ID goes silent T s after start (repeatable)");
   timed("--stuck", o.stuck, "servo ID stops moving at T s (repeatable)");
+  timed("--torque-off-at", o.torque_off,
+        "servo ID's Torque Enable is written 0 at T s, as by another program (repeatable)");
+  timed("--brownout-at", o.brownout,
+        "servo ID browns out at T s: torque off, goal = present, RAM registers back to their "
+        "power-on values, EEPROM kept (repeatable)");
   app.add_option_function<std::vector<std::string>>(
          "--alarm",
          [&o](const std::vector<std::string>& v) {
@@ -346,6 +351,9 @@ int main(int argc, char** argv) {
   cfg.faults.silent.insert(cfg.faults.silent.end(), opt.silent.begin(), opt.silent.end());
   cfg.faults.stuck.insert(cfg.faults.stuck.end(), opt.stuck.begin(), opt.stuck.end());
   cfg.faults.alarms.insert(cfg.faults.alarms.end(), opt.alarms.begin(), opt.alarms.end());
+  cfg.faults.torque_off.insert(cfg.faults.torque_off.end(), opt.torque_off.begin(),
+                               opt.torque_off.end());
+  cfg.faults.brownout.insert(cfg.faults.brownout.end(), opt.brownout.begin(), opt.brownout.end());
   if (opt.vanish_at) cfg.faults.vanish_at = seconds_to_ns(*opt.vanish_at);
 
   std::shared_ptr<spdlog::logger> log;

@@ -46,6 +46,11 @@ void Ax12Servo::power_cycle() {
   power_on_ram();
 }
 
+void Ax12Servo::torque_off() {
+  const std::uint8_t zero = 0;
+  apply_block(reg::kTorqueEnable, std::span<const std::uint8_t>(&zero, 1));
+}
+
 void Ax12Servo::power_on_ram() {
   // At power-on the servo holds where it is: goal = present position, torque off,
   // Torque Limit = Max Torque.

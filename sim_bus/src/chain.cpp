@@ -20,6 +20,8 @@ Chain::Chain(const ChainConfig& cfg)
   for (const auto& f : cfg.faults.silent) silence_at(f.id, f.at);
   for (const auto& f : cfg.faults.stuck) stick_at(f.id, f.at);
   for (const auto& f : cfg.faults.alarms) alarm_at(f.id, f.kind, f.at);
+  for (const auto& f : cfg.faults.torque_off) torque_off_at(f.id, f.at);
+  for (const auto& f : cfg.faults.brownout) brownout_at(f.id, f.at);
 }
 
 void Chain::refit_servos() {
@@ -67,6 +69,13 @@ void Chain::alarm_at(std::uint8_t id, AlarmKind kind, hal::Nanos at) {
   add_event({at, TimedEvent::Kind::kAlarm, id, kind});
 }
 
+void Chain::torque_off_at(std::uint8_t id, hal::Nanos at) {
+  add_event({at, TimedEvent::Kind::kTorqueOff, id, AlarmKind::kOverload});
+}
+void Chain::brownout_at(std::uint8_t id, hal::Nanos at) {
+  add_event({at, TimedEvent::Kind::kBrownout, id, AlarmKind::kOverload});
+}
+
 void Chain::apply_event(const TimedEvent& e) {
   Ax12Servo* s = find(e.id);
   if (s == nullptr) return;
@@ -79,6 +88,12 @@ void Chain::apply_event(const TimedEvent& e) {
       break;
     case TimedEvent::Kind::kAlarm:
       s->force_alarm(e.alarm, true);
+      break;
+    case TimedEvent::Kind::kTorqueOff:
+      s->torque_off();
+      break;
+    case TimedEvent::Kind::kBrownout:
+      s->power_cycle();
       break;
   }
 }

@@ -174,7 +174,8 @@ ChainConfig parse(const YAML::Node& root, const std::string& origin) {
   if (c.servos.empty()) fail_at(origin, root, "ids/servos", "the chain has no servo");
   if (const auto f = root["faults"]) {
     check_keys(origin, f, "faults",
-               {"drop", "corrupt", "delay_us", "silent", "stuck", "alarm", "vanish_at"});
+               {"drop", "corrupt", "delay_us", "silent", "stuck", "alarm", "torque_off", "brownout",
+                "vanish_at"});
     if (f["drop"]) c.faults.drop_probability = probability(origin, f["drop"], "faults.drop");
     if (f["corrupt"]) {
       c.faults.corrupt_probability = probability(origin, f["corrupt"], "faults.corrupt");
@@ -198,6 +199,8 @@ ChainConfig parse(const YAML::Node& root, const std::string& origin) {
     };
     timed("silent", c.faults.silent);
     timed("stuck", c.faults.stuck);
+    timed("torque_off", c.faults.torque_off);
+    timed("brownout", c.faults.brownout);
     if (const auto list = f["alarm"]) {
       if (!list.IsSequence()) fail_at(origin, list, "faults.alarm", "must be a list");
       for (std::size_t i = 0; i < list.size(); ++i) {

@@ -62,6 +62,31 @@ faults:
   EXPECT_EQ(chain.find(1)->reg(reg::kStatusReturnLevel), 1);
 }
 
+TEST(ChainYaml, TorqueOffAndBrownoutFaults) {
+  auto c = parse_chain_config(R"(
+ids: 1-8
+faults:
+  torque_off: [{id: 5, at: 3}, {id: 6, at: 4.5}]
+  brownout: [{id: 7, at: 2.25}]
+)",
+                              "chain.yaml");
+  ASSERT_TRUE(c) << c.error();
+  ASSERT_EQ(c->faults.torque_off.size(), 2U);
+  EXPECT_EQ(c->faults.torque_off[0].id, 5);
+  EXPECT_EQ(c->faults.torque_off[0].at, 3s);
+  EXPECT_EQ(c->faults.torque_off[1].at, 4500ms);
+  ASSERT_EQ(c->faults.brownout.size(), 1U);
+  EXPECT_EQ(c->faults.brownout[0].id, 7);
+  EXPECT_EQ(c->faults.brownout[0].at, 2250ms);
+
+  auto bad = parse_chain_config("ids: 1\nfaults:\n  brownout: [{id: 1}]\n", "chain.yaml");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().find("faults.brownout[0]"), std::string::npos) << bad.error();
+  auto typo = parse_chain_config("ids: 1\nfaults:\n  torque_of: []\n", "chain.yaml");
+  ASSERT_FALSE(typo);
+  EXPECT_NE(typo.error().find("torque_of"), std::string::npos) << typo.error();
+}
+
 TEST(ChainYaml, RegistersByAddressToo) {
   auto c = parse_chain_config("servos:\n  - {id: 1, registers: {5: 10}}\n", "x.yaml");
   ASSERT_TRUE(c) << c.error();

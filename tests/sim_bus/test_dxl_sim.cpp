@@ -162,6 +162,25 @@ TEST(DxlSim, VanishClosesThePty) {
   EXPECT_EQ(sim.stop(), 0);
 }
 
+// --torque-off-at / --brownout-at: the servo answers READ Torque Enable with 0 after T (the
+// firmware's supervision reads exactly this); a brown-out also resets the LED written before.
+TEST(DxlSim, TorqueOffAndBrownoutAtATime) {
+  DxlSim sim({"--ids", "1-3", "--torque-off-at", "2@0.3", "--brownout-at", "3:0.3"});
+  MonoClock clock;
+  PtyPort port(clock);
+  ASSERT_TRUE(port.open(sim.path(), 1'000'000));
+  ASSERT_TRUE(port.write(packet(0xFE, 0x03, {25, 1})));  // LED on (broadcast: no reply)
+  ASSERT_TRUE(port.write(packet(0xFE, 0x03, {24, 1})));  // torque on
+  clock.sleep_until(clock.now() + 20ms);
+  EXPECT_EQ(tx(port, clock, packet(2, 0x02, {24, 2})), hex("FF FF 02 04 00 01 01 F7"));
+  EXPECT_EQ(tx(port, clock, packet(3, 0x02, {24, 2})), hex("FF FF 03 04 00 01 01 F6"));
+  clock.sleep_until(clock.now() + 400ms);
+  EXPECT_EQ(tx(port, clock, packet(1, 0x02, {24, 2})), hex("FF FF 01 04 00 01 01 F8"));
+  EXPECT_EQ(tx(port, clock, packet(2, 0x02, {24, 2})), hex("FF FF 02 04 00 00 01 F8"));
+  EXPECT_EQ(tx(port, clock, packet(3, 0x02, {24, 2})), hex("FF FF 03 04 00 00 00 F8"));
+  EXPECT_EQ(sim.stop(), 0);
+}
+
 TEST(DxlSim, ConfigFileDescribesTheChain) {
   const std::string cfg = temp_path("dxl-sim-chain") + ".yaml";
   {
@@ -208,6 +227,9 @@ TEST(DxlSim, EveryUsageErrorExits2WithAMessageNamingTheFlag) {
       {{"--alarm", "2:melt@1"}, "--alarm"},
       {{"--vanish-at", "-1"}, "--vanish-at"},
       {{"--vanish-at", "inf"}, "--vanish-at"},
+      {{"--torque-off-at", "2"}, "--torque-off-at"},
+      {{"--brownout-at", "x@1"}, "--brownout-at"},
+      {{"--brownout-at", "1@-2"}, "--brownout-at"},
       {{"stray"}, "stray"},  // no positional arguments
   };
   for (const auto& c : cases) {
@@ -223,9 +245,10 @@ TEST(DxlSim, EveryUsageErrorExits2WithAMessageNamingTheFlag) {
 TEST(DxlSim, HelpListsEveryFlagAndExits0) {
   const auto r = snake3::test::run_program(DXL_SIM_PATH, {"--help"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  for (const char* flag : {"--ids", "--baud", "--master-baud", "--config", "--physics", "--link",
-                           "--echo", "--wire-timing", "--log", "--seed", "--drop", "--corrupt",
-                           "--delay-us", "--silent", "--stuck", "--alarm", "--vanish-at"}) {
+  for (const char* flag :
+       {"--ids", "--baud", "--master-baud", "--config", "--physics", "--link", "--echo",
+        "--wire-timing", "--log", "--seed", "--drop", "--corrupt", "--delay-us", "--silent",
+        "--stuck", "--alarm", "--vanish-at", "--torque-off-at", "--brownout-at"}) {
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing from\n" << r.out;
   }
 }

@@ -156,6 +156,66 @@ TEST(VirtualBus, StuckServoStopsMoving) {
   EXPECT_EQ(bus->servo(1)->reg(reg::kPresentSpeed), 0);
 }
 
+// Another program writes Torque Enable 0 mid-move: the servo stops where it is and reports
+// torque off; its other RAM (goal, moving speed, LED) is untouched; the master can turn it on.
+TEST(VirtualBus, TorqueOffAtATimeLeavesTheServoLimpWhereItIs) {
+  auto bus = make_bus(ChainConfig::with_ids({1, 2}));
+  tx(*bus, packet(0xFE, inst::kWrite, {32, 100, 0}));      // Moving Speed 100 (~66 units/s)
+  tx(*bus, packet(0xFE, inst::kWrite, {30, 0x00, 0x03}));  // Goal 768
+  tx(*bus, packet(0xFE, inst::kWrite, {24, 1}));
+  bus->torque_off(2, 500ms);
+  bus->clock().sleep_until(499ms);
+  EXPECT_EQ(bus->servo(2)->reg(reg::kTorqueEnable), 1);
+  bus->clock().sleep_until(600ms);
+  EXPECT_EQ(bus->servo(2)->reg(reg::kTorqueEnable), 0);
+  EXPECT_EQ(bus->servo(1)->reg(reg::kTorqueEnable), 1);  // only the one servo
+  const auto stopped_at = bus->servo(2)->reg(reg::kPresentPosition);
+  EXPECT_GT(stopped_at, 512 + 20);
+  EXPECT_LT(stopped_at, 768);
+  bus->clock().sleep_until(1500ms);
+  EXPECT_EQ(bus->servo(2)->reg(reg::kPresentPosition), stopped_at);  // limp: no longer moving
+  EXPECT_GT(bus->servo(1)->reg(reg::kPresentPosition), stopped_at);  // the other still moves
+  EXPECT_EQ(bus->servo(2)->reg(reg::kGoalPosition), 768);            // RAM otherwise kept
+  EXPECT_EQ(bus->servo(2)->reg(reg::kMovingSpeed), 100);
+  // Read back over the wire as the firmware would: READ(24, 1) -> 0.
+  EXPECT_EQ(tx(*bus, packet(2, inst::kRead, {24, 1})), hex("FF FF 02 03 00 00 FA"));
+  tx(*bus, packet(2, inst::kWrite, {24, 1}));
+  EXPECT_EQ(bus->servo(2)->reg(reg::kTorqueEnable), 1);
+}
+
+// A brown-out: torque off, goal = present, every RAM register back to its power-on value, the
+// EEPROM (ID, baud, limits, return delay) kept.
+TEST(VirtualBus, BrownoutResetsTheRamAndKeepsTheEeprom) {
+  auto cfg = ChainConfig::with_ids({1});
+  cfg.servos[0].registers = {{reg::kReturnDelayTime, 10}, {reg::kCwAngleLimit, 100}};
+  auto bus = make_bus(cfg);
+  tx(*bus, packet(1, inst::kWrite, {32, 200, 0}));      // Moving Speed 200
+  tx(*bus, packet(1, inst::kWrite, {34, 0x00, 0x02}));  // Torque Limit 512
+  tx(*bus, packet(1, inst::kWrite, {25, 1}));           // LED on
+  tx(*bus, packet(1, inst::kWrite, {28, 64, 64}));      // compliance slopes
+  tx(*bus, packet(1, inst::kWrite, {30, 0x00, 0x03}));  // Goal 768
+  tx(*bus, packet(1, inst::kWrite, {24, 1}));
+  bus->brownout(1, 300ms);
+  bus->clock().sleep_until(299ms);
+  EXPECT_EQ(bus->servo(1)->reg(reg::kTorqueEnable), 1);
+  bus->clock().sleep_until(310ms);
+  const Ax12Servo& s = *bus->servo(1);
+  EXPECT_EQ(s.reg(reg::kTorqueEnable), 0);
+  EXPECT_EQ(s.reg(reg::kLed), 0);
+  EXPECT_EQ(s.reg(reg::kMovingSpeed), 0);
+  EXPECT_EQ(s.reg(reg::kTorqueLimit), s.reg(reg::kMaxTorque));  // 1023, not the 512 written
+  EXPECT_EQ(s.reg(reg::kCwComplianceSlope), 32);
+  EXPECT_EQ(s.reg(reg::kCcwComplianceSlope), 32);
+  const auto present = s.reg(reg::kPresentPosition);
+  EXPECT_GT(present, 512);
+  EXPECT_LT(present, 768);
+  EXPECT_EQ(s.reg(reg::kGoalPosition), present);  // holds where it was
+  EXPECT_EQ(s.reg(reg::kId), 1);                  // EEPROM kept
+  EXPECT_EQ(s.reg(reg::kReturnDelayTime), 10);
+  EXPECT_EQ(s.reg(reg::kCwAngleLimit), 100);
+  EXPECT_EQ(tx(*bus, packet(1, inst::kPing)), hex("FF FF 01 02 00 FC"));  // still answers
+}
+
 TEST(VirtualBus, VanishedBusIsDisconnected) {
   auto bus = make_bus(ChainConfig::with_ids({1}));
   bus->vanish(2ms);
@@ -215,6 +275,22 @@ TEST(Faults, ConfigFaultsAreTheSameAsCalls) {
   bus->clock().sleep_until(6ms);
   EXPECT_EQ(tx(*bus, packet(1, inst::kPing)), hex("FF FF 01 02 04 F8"));
   EXPECT_TRUE(tx(*bus, packet(2, inst::kPing)).empty());
+}
+
+TEST(Faults, TorqueOffAndBrownoutFromTheConfigAreTheSameAsCalls) {
+  auto cfg = ChainConfig::with_ids({1, 2, 3});
+  cfg.faults.torque_off.push_back({2, 50ms});
+  cfg.faults.brownout.push_back({3, 50ms});
+  auto bus = make_bus(cfg);
+  tx(*bus, packet(0xFE, inst::kWrite, {25, 1}));  // LED on everywhere
+  tx(*bus, packet(0xFE, inst::kWrite, {24, 1}));
+  ASSERT_LT(bus->clock().now(), 50ms);  // both writes landed before the faults
+  bus->clock().sleep_until(60ms);
+  EXPECT_EQ(bus->servo(1)->reg(reg::kTorqueEnable), 1);
+  EXPECT_EQ(bus->servo(2)->reg(reg::kTorqueEnable), 0);
+  EXPECT_EQ(bus->servo(2)->reg(reg::kLed), 1);  // torque off alone leaves the LED
+  EXPECT_EQ(bus->servo(3)->reg(reg::kTorqueEnable), 0);
+  EXPECT_EQ(bus->servo(3)->reg(reg::kLed), 0);  // the brown-out resets it
 }
 
 TEST(Faults, AWholeRunIsReproducible) {

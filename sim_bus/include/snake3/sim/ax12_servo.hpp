@@ -105,6 +105,9 @@ class Ax12Servo {
   [[nodiscard]] bool stuck() const { return stuck_; }
   void set_silent(bool on) { silent_ = on; }
   [[nodiscard]] bool silent() const { return silent_; }
+  // Torque Enable written 0 from outside the master (another program, a technician): the same
+  // effect as the instruction WRITE_DATA(24, 0) - the horn goes limp where it is.
+  void torque_off();
 
  private:
   void factory_reset();

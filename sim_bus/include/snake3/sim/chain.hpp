@@ -124,6 +124,8 @@ class Chain {
   void silence_at(std::uint8_t id, hal::Nanos at);
   void stick_at(std::uint8_t id, hal::Nanos at);
   void alarm_at(std::uint8_t id, AlarmKind kind, hal::Nanos at);
+  void torque_off_at(std::uint8_t id, hal::Nanos at);  // FaultConfig::torque_off
+  void brownout_at(std::uint8_t id, hal::Nanos at);    // FaultConfig::brownout
   void vanish_at(hal::Nanos at) { vanish_at_ = at; }
   [[nodiscard]] bool vanished(hal::Nanos t) const { return vanish_at_ && t >= *vanish_at_; }
   [[nodiscard]] std::optional<hal::Nanos> vanish_time() const { return vanish_at_; }
@@ -140,7 +142,7 @@ class Chain {
  private:
   struct TimedEvent {
     hal::Nanos at{0};
-    enum class Kind { kSilent, kStuck, kAlarm } kind = Kind::kSilent;
+    enum class Kind { kSilent, kStuck, kAlarm, kTorqueOff, kBrownout } kind = Kind::kSilent;
     std::uint8_t id = 0;
     AlarmKind alarm = AlarmKind::kOverload;
   };

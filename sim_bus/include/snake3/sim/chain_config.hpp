@@ -17,6 +17,8 @@
 //     silent: [{id: 3, at: 2.5}]            # s of simulated (dxl-sim: real) time
 //     stuck:  [{id: 4, at: 1.0}]
 //     alarm:  [{id: 2, kind: overload, at: 0.5}]   # overload | overheat | voltage
+//     torque_off: [{id: 5, at: 3.0}]        # Torque Enable 0, as another program would write
+//     brownout:   [{id: 6, at: 3.0}]        # RAM back to its power-on values, EEPROM kept
 //     vanish_at: 10.0          # the bus disappears (the pty closes)
 #include <cstdint>
 #include <optional>
@@ -47,6 +49,12 @@ struct FaultConfig {
   std::vector<TimedFault> silent;
   std::vector<TimedFault> stuck;
   std::vector<AlarmFault> alarms;
+  // Torque Enable written 0 at `at`, as if another program on the bus had (the servo goes limp;
+  // a later write of Torque Enable 1 by the master turns it back on).
+  std::vector<TimedFault> torque_off;
+  // A supply dip that resets the servo at `at`: Ax12Servo::power_cycle() (torque off, goal =
+  // present, every RAM register back to its power-on value, EEPROM kept).
+  std::vector<TimedFault> brownout;
   std::optional<hal::Nanos> vanish_at;
 };
 

@@ -71,6 +71,8 @@ class VirtualBus {
     chain_.alarm_at(id, kind, at);
   }
   void stick(std::uint8_t id, hal::Nanos at) { chain_.stick_at(id, at); }
+  void torque_off(std::uint8_t id, hal::Nanos at) { chain_.torque_off_at(id, at); }
+  void brownout(std::uint8_t id, hal::Nanos at) { chain_.brownout_at(id, at); }
   void vanish(hal::Nanos at) { chain_.vanish_at(at); }
 
  private:
