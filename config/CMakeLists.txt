@@ -1,10 +1,12 @@
 # config/: snake3_config, the robot description and its YAML loading (schema:
 # docs/architecture.md, "config"). Shared by the firmware, the simulator (dxl-sim --physics, the
 # physics backend's adapter) and the tools, so it sits below all three: it links hal (Result),
-# the gait library (the planner's parameter types) and yaml-cpp (PRIVATE), nothing above.
+# the driver (the AX-12 baud rule, BusOptions), the gait library (the planner's parameter
+# types) and yaml-cpp (PRIVATE), nothing above.
 add_library(snake3_config STATIC
+  src/bus_options.cpp
   src/config.cpp
   src/gait_params.cpp)
 target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(snake3_config PUBLIC snake3_hal snake3_gait PRIVATE yaml-cpp)
+target_link_libraries(snake3_config PUBLIC snake3_hal snake3_dynamixel snake3_gait PRIVATE yaml-cpp)
 snake3_target_defaults(snake3_config)

@@ -20,6 +20,9 @@
 #include <sstream>
 #include <utility>
 
+#include "snake3/dxl/units.hpp"
+#include "snake3/gait/params.hpp"
+
 namespace snake3::config {
 
 std::string_view to_string(LinkEnd v) {
@@ -451,9 +454,9 @@ RobotConfig read_robot(const Ctx& ctx, const YAML::Node& root) {
   RobotConfig c;
   c.name = r.string("name", c.name);
   if (!r.has("links")) r.missing("links");
-  // 32 = the gait library's kMaxLinks (fixed-size per-sample storage); far beyond any chain a
+  // The gait library's kMaxLinks (fixed-size per-sample storage); far beyond any chain a
   // Dynamixel bus drives at a useful rate.
-  c.links = r.int_in("links", 0, 2, 32);
+  c.links = r.int_in("links", 0, 2, gait::kMaxLinks);
   const auto n = static_cast<std::size_t>(c.links);
   c.link_length_m = r.per_link("link_length", n, true);
   require_each(
@@ -474,6 +477,18 @@ RobotConfig read_robot(const Ctx& ctx, const YAML::Node& root) {
   }
   c.inertia_kgm2 = r.per_link("inertia", n, false);
   if (c.inertia_kgm2.empty()) {
+    // The default is derived from what the user wrote: an overflow there is named by its
+    // source key (robot.link_length or robot.link_mass), not by robot.inertia.
+    require_each(
+        r, "link_length", c.link_length_m,
+        [](std::size_t, double l) { return std::isfinite(l * l); },
+        "too long for the default robot.inertia (m l^2 / 12 overflows)");
+    require_each(
+        r, "link_mass", c.link_mass_kg,
+        [&c](std::size_t i, double m) {
+          return std::isfinite(m * c.link_length_m[i] * c.link_length_m[i]);
+        },
+        "too heavy for the default robot.inertia (m l^2 / 12 overflows)");
     for (std::size_t i = 0; i < n; ++i) {
       // Uniform slender rod about its centre, as the paper assumes (section 5).
       c.inertia_kgm2.push_back(c.link_mass_kg[i] * c.link_length_m[i] * c.link_length_m[i] / 12.0);
@@ -623,20 +638,11 @@ std::vector<ServoConfig> read_servos(const Ctx& ctx, const YAML::Node& root, int
   return out;
 }
 
-// The AX-12 makes 2 Mbps / (register + 1) for register 0..254; its manual allows a 3 % error.
-bool ax12_can_make(int baud) {
-  if (baud <= 0 || baud > 1'000'000) return false;
-  const double reg = std::round(2.0e6 / baud - 1.0);
-  if (reg < 0.0 || reg > 254.0) return false;
-  const double actual = 2.0e6 / (reg + 1.0);
-  return std::abs(actual - baud) / baud <= 0.03;
-}
-
 BusConfig read_bus(const Ctx& ctx, const YAML::Node& root) {
   const MapReader r(ctx, root["bus"], "bus", "bus");
   BusConfig b;
   b.baud_bps = r.int_in("baud", b.baud_bps, 1, 1'000'000'000);
-  require(r, "baud", ax12_can_make(b.baud_bps),
+  require(r, "baud", dxl::ax12_baud(static_cast<std::uint32_t>(b.baud_bps)).has_value(),
           "the AX-12 cannot run at " + std::to_string(b.baud_bps) +
               " bps (it makes 2000000 / (n + 1) bps, n = 0..254, within 3 %, at most 1000000)");
   b.return_delay_us = r.int_in("return_delay_us", b.return_delay_us, 0, 508);
@@ -782,6 +788,10 @@ Config parse_tree(const std::string& file, YAML::Node root,
   c.bus = read_bus(ctx, root);
   c.loop = read_loop(ctx, root, c.limits);
   c.sim = read_sim(ctx, root);
+  for (const auto section : optional_sections()) {
+    const YAML::Node n = root[std::string(section)];
+    if (!n.IsDefined() || n.IsNull()) c.defaulted_sections.emplace_back(section);
+  }
   return c;
 }
 
@@ -808,6 +818,12 @@ Result<Config, ConfigError> parse_guarded(const std::string& file, std::string_v
 }
 
 }  // namespace
+
+std::span<const std::string_view> optional_sections() {
+  static constexpr std::string_view kSections[] = {"contact", "limits", "servos",
+                                                   "bus",     "loop",   "sim"};
+  return kSections;
+}
 
 Result<Config, ConfigError> parse_config(std::string_view yaml_text, std::string_view source_name,
                                          std::span<const std::string> overrides) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "exit_codes.hpp"
+#include "snake3/config/bus_options.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/linux_direction_pin.hpp"
 #include "snake3/hal/linux_serial_port.hpp"
@@ -173,11 +174,7 @@ hal::SerialStatus Connection::open() {
 }
 
 std::unique_ptr<dxl::Bus> Connection::make_bus(const config::Config& cfg) {
-  dxl::BusOptions o;
-  o.echo = cfg.bus.echo;
-  o.reply_margin = std::chrono::microseconds(cfg.bus.reply_margin_us);
-  o.retries = cfg.bus.retries;
-  return std::make_unique<dxl::Bus>(*port_, *clock_, *pin_, o);
+  return std::make_unique<dxl::Bus>(*port_, *clock_, *pin_, config::bus_options(cfg));
 }
 
 }  // namespace snake3::app

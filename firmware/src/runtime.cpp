@@ -10,6 +10,7 @@
 #include "exit_codes.hpp"
 #include "realtime.hpp"
 #include "signals.hpp"
+#include "snake3/config/bus_options.hpp"
 #include "snake3/config/gait_params.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/units.hpp"
@@ -96,10 +97,7 @@ Robot::Robot(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, c
       pin_(pin),
       cfg_(std::move(cfg)),
       opt_(std::move(options)),
-      bus_(port, clock, pin,
-           dxl::BusOptions{.echo = cfg_.bus.echo,
-                           .reply_margin = microseconds(cfg_.bus.reply_margin_us),
-                           .retries = cfg_.bus.retries}),
+      bus_(port, clock, pin, config::bus_options(cfg_)),
       joints_(joint_maps(cfg_)),
       n_(static_cast<int>(joints_.size())),
       sched_(clock,

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "snake3/sim/control_table.hpp"
+
 namespace snake3::sim {
 
 std::optional<Instruction> InstructionDecoder::feed(std::uint8_t byte, hal::Nanos t) {
@@ -110,7 +112,7 @@ std::string describe_error_bits(std::uint8_t error) {
       s += kNames[bit];
     }
   }
-  if ((bits & 0x80U) != 0U) s += s.empty() ? "bit7" : ",bit7";
+  if ((bits & err::kUndefined) != 0U) s += s.empty() ? "bit7" : ",bit7";
   return s;
 }
 

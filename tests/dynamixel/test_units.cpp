@@ -91,5 +91,21 @@ TEST(Units, BaudRegister) {
   EXPECT_NEAR(bps_to_baud_register(57'600).error, -0.0079, 1e-3);
 }
 
+// The one AX-12 baud rule: <= 1 Mbps and a register within 3 %.
+TEST(Units, Ax12BaudRefusesWhatAnAx12CannotRun) {
+  for (std::uint32_t bps : kAxStandardBauds) {
+    const auto r = ax12_baud(bps);
+    ASSERT_TRUE(r.has_value()) << bps;
+    EXPECT_EQ(r->value, bps_to_baud_register(bps).value);
+  }
+  EXPECT_EQ(ax12_baud(1'000'000)->value, 1);
+  EXPECT_EQ(ax12_baud(115'200)->value, 16);        // 117 647 bps, +2.1 %
+  EXPECT_FALSE(ax12_baud(2'000'000).has_value());  // register 0 exists, but > 1 Mbps
+  EXPECT_FALSE(ax12_baud(1'000'001).has_value());
+  EXPECT_FALSE(ax12_baud(700'000).has_value());  // 666 667 (-4.8 %) or 1 000 000
+  EXPECT_FALSE(ax12_baud(0).has_value());
+  EXPECT_FALSE(ax12_baud(7'000).has_value());  // below register 254 (7 843 bps) by > 3 %
+}
+
 }  // namespace
 }  // namespace snake3::dxl

@@ -3,11 +3,13 @@
 // key, so a user can fix it without reading the parser.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "snake3/config/config.hpp"
@@ -272,6 +274,94 @@ TEST(Config, RequiredKeysMissingAreNamed) {
 
   e = expect_error("");
   EXPECT_EQ(e.kind, Kind::kMissing);
+}
+
+// A value derived from what the user wrote is refused under the key the user wrote: the default
+// inertia m l^2 / 12 of a 1e300 m link overflows, and the error names robot.link_length.
+TEST(Config, ADerivedValueErrorNamesTheSourceKey) {
+  auto e = expect_error(replace(kBase, "  link_length: 0.1\n", "  link_length: 1e300\n"));
+  EXPECT_EQ(e.kind, Kind::kBadValue);
+  EXPECT_EQ(e.key, "robot.link_length") << e.describe();
+  EXPECT_EQ(e.line, 3);
+  EXPECT_EQ(e.describe().find("inertia["), std::string::npos) << e.describe();
+
+  e = expect_error(
+      replace(kBase, "  link_length: 0.1\n", "  link_length: [0.1, 1e300, 0.1, 0.1]\n"));
+  EXPECT_EQ(e.key, "robot.link_length[1]") << e.describe();
+
+  e = expect_error(replace(kBase, "  link_mass: 0.2\n", "  link_mass: 1e308\n"),
+                   {"robot.link_length=10"});
+  EXPECT_EQ(e.key, "robot.link_mass") << e.describe();
+
+  // Through --set the error still names the key and the override that supplied it.
+  e = expect_error(kBase, {"robot.link_length=1e300"});
+  EXPECT_EQ(e.key, "robot.link_length") << e.describe();
+  EXPECT_EQ(e.override_text, "robot.link_length=1e300");
+
+  // An inertia the user gives is not derived: no overflow check stands in its way.
+  const auto ok = parse_config(
+      replace(kBase, "  link_mass: 0.2\n", "  link_mass: 0.2\n  inertia: 0.001\n"), "test.yaml");
+  EXPECT_TRUE(ok.has_value()) << ok.error().describe();
+}
+
+// robot and gait are required; every other section may be left out, takes the schema's
+// defaults and is listed in defaulted_sections (the firmware logs that list at start-up).
+TEST(Config, AMissingSectionIsAnErrorOrADefaultListedForTheLog) {
+  const std::pair<const char*, const char*> required[] = {
+      {"robot", "robot:\n  links: 4\n  link_length: 0.1\n  link_mass: 0.2\n"},
+      {"gait", "gait:\n  alpha: 0.5\n  kn: 2.0\n"},
+  };
+  for (const auto& [name, section] : required) {
+    const auto e = expect_error(replace(kBase, section, ""));
+    EXPECT_EQ(e.kind, Kind::kMissing) << name;
+    EXPECT_EQ(e.key, name) << e.describe();
+  }
+
+  const auto all = parse_config(kBase, "test.yaml");
+  ASSERT_TRUE(all.has_value()) << all.error().describe();
+  // kBase has robot, gait and servos: the other five optional sections are defaulted.
+  EXPECT_EQ(all->defaulted_sections,
+            (std::vector<std::string>{"contact", "limits", "bus", "loop", "sim"}));
+  const snake3::config::Config defaults{};
+  EXPECT_DOUBLE_EQ(all->contact.mu, defaults.contact.mu);
+  EXPECT_DOUBLE_EQ(all->limits.max_torque_nm, defaults.limits.max_torque_nm);
+  EXPECT_EQ(all->bus.baud_bps, defaults.bus.baud_bps);
+  EXPECT_DOUBLE_EQ(all->loop.rate_hz, defaults.loop.rate_hz);
+  EXPECT_EQ(all->sim.backend, defaults.sim.backend);
+
+  // Each optional section, given (even with one key), is not listed; left empty, it is.
+  for (const auto section : snake3::config::optional_sections()) {
+    const std::string name(section);
+    std::string text = kBase;
+    if (name == "servos") {
+      text = replace(text,
+                     "servos:\n  - {id: 1, offset: 0, direction: 1}\n  - {id: 2, offset: 5, "
+                     "direction: -1}\n  - {id: 3, offset: 0, direction: 1}\n",
+                     "");
+      const auto r = parse_config(text, "test.yaml");
+      ASSERT_TRUE(r.has_value()) << r.error().describe();
+      EXPECT_NE(std::find(r->defaulted_sections.begin(), r->defaulted_sections.end(), "servos"),
+                r->defaulted_sections.end());
+      ASSERT_EQ(r->servos.size(), 3U);  // IDs 1..n-1
+      EXPECT_EQ(r->servos[2].id, 3);
+      continue;
+    }
+    const std::string key = name == "contact"  ? "mu: 0.3"
+                            : name == "limits" ? "torque_margin: 0.1"
+                            : name == "bus"    ? "retries: 3"
+                            : name == "loop"   ? "rate_hz: 50"
+                                               : "seed: 4";
+    const auto given = parse_config(text + name + ":\n  " + key + "\n", "test.yaml");
+    ASSERT_TRUE(given.has_value()) << name << ": " << given.error().describe();
+    EXPECT_EQ(std::find(given->defaulted_sections.begin(), given->defaulted_sections.end(), name),
+              given->defaulted_sections.end())
+        << name;
+    const auto empty = parse_config(text + name + ":\n", "test.yaml");
+    ASSERT_TRUE(empty.has_value()) << name << ": " << empty.error().describe();
+    EXPECT_NE(std::find(empty->defaulted_sections.begin(), empty->defaulted_sections.end(), name),
+              empty->defaulted_sections.end())
+        << name;
+  }
 }
 
 TEST(Config, ADuplicateKeyIsAnError) {

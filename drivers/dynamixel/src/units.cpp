@@ -29,4 +29,11 @@ BaudRegister bps_to_baud_register(std::uint32_t bps) {
   return best;
 }
 
+std::optional<BaudRegister> ax12_baud(std::uint32_t bps) {
+  if (bps == 0 || bps > kAxMaxBps) return std::nullopt;
+  const BaudRegister r = bps_to_baud_register(bps);
+  if (std::fabs(r.error) > kAxBaudTolerance) return std::nullopt;
+  return r;
+}
+
 }  // namespace snake3::dxl

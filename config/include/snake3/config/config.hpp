@@ -10,9 +10,11 @@
 // value, missing required key). Unknown keys are errors, not warnings: a typo in a limit must
 // not silently fall back to a default.
 //
-// Required keys: robot.links, robot.link_length, robot.link_mass, gait.alpha, gait.kn. Every
-// other key has the default shown in the schema. `servos` may be omitted (IDs 1..n-1, offset 0,
-// direction +1); when given it must have exactly links - 1 entries, joint 1 (head end) first.
+// Required keys: robot.links, robot.link_length, robot.link_mass, gait.alpha, gait.kn (so the
+// sections robot and gait are required). Every other key has the default shown in the schema;
+// a whole optional section left out is listed in Config::defaulted_sections. `servos` may be
+// omitted (IDs 1..n-1, offset 0, direction +1); when given it must have exactly links - 1 entries,
+// joint 1 (head end) first.
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -42,7 +44,7 @@ enum class SupportRule { kOutermost, kMinimumNorm };
 
 struct RobotConfig {
   std::string name = "unnamed";
-  int links = 0;                      // n, 2..32 (the gait library's kMaxLinks)
+  int links = 0;                      // n, 2..gait::kMaxLinks (32)
   std::vector<double> link_length_m;  // n entries (a scalar in the file is repeated)
   std::vector<double> link_mass_kg;   // n entries
   std::vector<double> com_offset_m;   // n entries, from the link's rear joint; default l/2
@@ -121,7 +123,15 @@ struct Config {
   BusConfig bus;
   LoopConfig loop;
   SimConfig sim;
+  // The optional sections absent from the file (or empty), in schema order, e.g. {"limits",
+  // "loop"}: each took the defaults of the schema. The firmware logs them at start-up, so a
+  // forgotten section is seen, not silently replaced. robot and gait are required (an error).
+  std::vector<std::string> defaulted_sections;
 };
+
+// The top-level sections that may be left out, in schema order: contact, limits, servos, bus,
+// loop, sim (docs/architecture.md, "config", lists their defaults).
+[[nodiscard]] std::span<const std::string_view> optional_sections();
 
 struct ConfigError {
   enum class Kind {

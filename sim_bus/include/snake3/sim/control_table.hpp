@@ -110,7 +110,7 @@ inline constexpr std::array<RegSpec, 32> kTable{{
 namespace err {
 inline constexpr std::uint8_t kInputVoltage = 0x01, kAngleLimit = 0x02, kOverheating = 0x04,
                               kRange = 0x08, kChecksum = 0x10, kOverload = 0x20,
-                              kInstruction = 0x40;
+                              kInstruction = 0x40, kUndefined = 0x80;
 }  // namespace err
 
 // Baud register <-> bits per second: bps = 2 000 000 / (value + 1).

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <optional>
 
 namespace snake3::dxl {
 
@@ -125,6 +126,13 @@ struct BaudRegister {
 };
 // The register value whose rate is nearest `bps` (bps > 0).
 [[nodiscard]] BaudRegister bps_to_baud_register(std::uint32_t bps);
+
+// The AX-12's rule for a line rate, in one place: at most 1 Mbps (the fastest it runs), and a
+// register value whose rate is within 3 % of `bps` (the error its UART tolerates). The register
+// and the rate the servo really makes, or nullopt when an AX-12 cannot run at `bps`.
+inline constexpr std::uint32_t kAxMaxBps = 1'000'000;
+inline constexpr double kAxBaudTolerance = 0.03;
+[[nodiscard]] std::optional<BaudRegister> ax12_baud(std::uint32_t bps);
 
 // The rates the AX-12 documents (register 1, 3, 4, 7, 9, 16, 34, 103, 207), fastest first.
 // A termios port cannot set 400 000, 250 000 and 200 000 (no B-constant): see LinuxSerialPort.
