@@ -17,12 +17,16 @@ foreach(t test_config test_config_gait)
   target_compile_definitions(${t} PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 snake3_add_gtest(test_plan_report SOURCES test_plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config snake3_gait fmt::fmt LABELS unit)
+# The firmware's own headers ("src/...") for the tests that compile its sources straight in.
+target_include_directories(test_plan_report PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
 if(SNAKE3_WITH_PLOT)
   snake3_add_gtest(test_plan_plot SOURCES test_plan_plot.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS unit ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
 endif()
 if(SNAKE3_WITH_PLOT)
   snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/command.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS integration ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
   target_compile_definitions(test_plan_cli PRIVATE SNAKE3_WITH_PLOT=1)
+  target_include_directories(test_plan_plot PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+  target_include_directories(test_plan_cli PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
 endif()
 # In-process integration: the runtime against sim::VirtualBus.
 snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp
