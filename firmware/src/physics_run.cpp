@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #if defined(SNAKE3_HAVE_PHYSICS)
 #include "snake3/physics/physics_load_model.hpp"
 #endif
@@ -30,9 +32,11 @@ std::string physics_summary([[maybe_unused]] Connection& conn) {
   const sim::physics::Vec3 c = p->com();
   const double travel = c.x - p->start_com().x;
   const double t = p->time_s();
+  // +x is head first: the words follow the sign, the distance is a magnitude.
+  const char* const way = travel > 0.0 ? "head first" : travel < 0.0 ? "tail first" : "nowhere";
   return fmt::format(
-      "physics: CoM travelled {:.1f} mm head first in {:.2f} s simulated (mean {:.1f} mm/s)\n",
-      travel * 1e3, t, t > 0 ? travel / t * 1e3 : 0.0);
+      "physics: CoM travelled {:.1f} mm {} in {:.2f} s simulated (mean {:.1f} mm/s)\n",
+      std::fabs(travel) * 1e3, way, t, t > 0 ? std::fabs(travel) / t * 1e3 : 0.0);
 #else
   return {};
 #endif
