@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "exit_codes.hpp"
+#include "snake3/config/bus_options.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/linux_direction_pin.hpp"
 #include "snake3/hal/tty_port.hpp"
@@ -185,12 +186,7 @@ bool Connection::open_or_report(std::string_view command, int& exit_code) {
 }
 
 dxl::BusOptions Connection::bus_options(const config::Config& cfg) const {
-  dxl::BusOptions o;
-  o.echo = cfg.bus.echo;
-  o.reply_margin = std::chrono::microseconds(cfg.bus.reply_margin_us);
-  o.retries = cfg.bus.retries;
-  o.os_latency += port_->info().extra_latency;  // a USB adapter's latency timer
-  return o;
+  return config::bus_options(cfg, port_->info().extra_latency);
 }
 
 std::unique_ptr<dxl::Bus> Connection::make_bus(const config::Config& cfg) {

@@ -10,6 +10,7 @@
 
 #include "exit_codes.hpp"
 #include "fault_policy.hpp"
+#include "snake3/config/bus_options.hpp"
 
 namespace snake3::app {
 namespace {
@@ -32,11 +33,7 @@ Robot::Robot(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, c
       pin_(pin),
       cfg_(std::move(cfg)),
       opt_(std::move(options)),
-      bus_(port, clock, pin,
-           dxl::BusOptions{.echo = cfg_.bus.echo,
-                           .reply_margin = std::chrono::microseconds(cfg_.bus.reply_margin_us),
-                           .os_latency = dxl::BusOptions{}.os_latency + port.info().extra_latency,
-                           .retries = cfg_.bus.retries}),
+      bus_(port, clock, pin, config::bus_options(cfg_, port.info().extra_latency)),
       joints_(joint_maps(cfg_)),
       n_(static_cast<int>(joints_.size())),
       sched_(clock,

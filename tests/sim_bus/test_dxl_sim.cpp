@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../support/subprocess.hpp"
 #include "pty_port.hpp"
 #include "raw_master.hpp"
 
@@ -161,6 +162,25 @@ TEST(DxlSim, VanishClosesThePty) {
   EXPECT_EQ(sim.stop(), 0);
 }
 
+// --torque-off-at / --brownout-at: the servo answers READ Torque Enable with 0 after T (the
+// firmware's supervision reads exactly this); a brown-out also resets the LED written before.
+TEST(DxlSim, TorqueOffAndBrownoutAtATime) {
+  DxlSim sim({"--ids", "1-3", "--torque-off-at", "2@0.3", "--brownout-at", "3:0.3"});
+  MonoClock clock;
+  PtyPort port(clock);
+  ASSERT_TRUE(port.open(sim.path(), 1'000'000));
+  ASSERT_TRUE(port.write(packet(0xFE, 0x03, {25, 1})));  // LED on (broadcast: no reply)
+  ASSERT_TRUE(port.write(packet(0xFE, 0x03, {24, 1})));  // torque on
+  clock.sleep_until(clock.now() + 20ms);
+  EXPECT_EQ(tx(port, clock, packet(2, 0x02, {24, 2})), hex("FF FF 02 04 00 01 01 F7"));
+  EXPECT_EQ(tx(port, clock, packet(3, 0x02, {24, 2})), hex("FF FF 03 04 00 01 01 F6"));
+  clock.sleep_until(clock.now() + 400ms);
+  EXPECT_EQ(tx(port, clock, packet(1, 0x02, {24, 2})), hex("FF FF 01 04 00 01 01 F8"));
+  EXPECT_EQ(tx(port, clock, packet(2, 0x02, {24, 2})), hex("FF FF 02 04 00 00 01 F8"));
+  EXPECT_EQ(tx(port, clock, packet(3, 0x02, {24, 2})), hex("FF FF 03 04 00 00 00 F8"));
+  EXPECT_EQ(sim.stop(), 0);
+}
+
 TEST(DxlSim, ConfigFileDescribesTheChain) {
   const std::string cfg = temp_path("dxl-sim-chain") + ".yaml";
   {
@@ -181,6 +201,68 @@ TEST(DxlSim, BadOptionsAreUsageErrors) {
   DxlSim sim({"--drop", "2"});
   EXPECT_TRUE(sim.path().empty());
   EXPECT_EQ(sim.stop(), 2);
+}
+
+// Every usage error exits 2 before a pty is opened (nothing on stdout) and names the flag.
+TEST(DxlSim, EveryUsageErrorExits2WithAMessageNamingTheFlag) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string names;  // what the message must mention
+  };
+  const Case cases[] = {
+      {{"--no-such-flag"}, "--no-such-flag"},
+      {{"--seed", "abc"}, "--seed"},
+      {{"--seed", "-1"}, "--seed"},
+      {{"--seed", "1.5"}, "--seed"},
+      {{"--ids"}, "--ids"},  // missing value
+      {{"--ids", "1-x"}, "--ids"},
+      {{"--drop", "2"}, "--drop"},  // not a probability
+      {{"--drop", "nan"}, "--drop"},
+      {{"--corrupt", "-0.1"}, "--corrupt"},
+      {{"--delay-us", "5ms"}, "--delay-us"},
+      {{"--master-baud", "0"}, "--master-baud"},
+      {{"--baud", "300000"}, "--baud"},   // no AX-12 rate within 3 %
+      {{"--silent", "3"}, "--silent"},    // ID@T expected
+      {{"--stuck", "300@1"}, "--stuck"},  // not a servo ID
+      {{"--alarm", "2:melt@1"}, "--alarm"},
+      {{"--vanish-at", "-1"}, "--vanish-at"},
+      {{"--vanish-at", "inf"}, "--vanish-at"},
+      {{"--torque-off-at", "2"}, "--torque-off-at"},
+      {{"--brownout-at", "x@1"}, "--brownout-at"},
+      {{"--brownout-at", "1@-2"}, "--brownout-at"},
+      {{"stray"}, "stray"},  // no positional arguments
+  };
+  for (const auto& c : cases) {
+    const auto r = snake3::test::run_program(DXL_SIM_PATH, c.args);
+    std::string joined;
+    for (const auto& a : c.args) joined += a + " ";
+    EXPECT_EQ(r.exit_code, 2) << joined << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << joined << ": printed " << r.out;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << joined << ": " << r.err;
+  }
+}
+
+TEST(DxlSim, HelpListsEveryFlagAndExits0) {
+  const auto r = snake3::test::run_program(DXL_SIM_PATH, {"--help"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* flag :
+       {"--ids", "--baud", "--master-baud", "--config", "--physics", "--link", "--echo",
+        "--wire-timing", "--log", "--seed", "--drop", "--corrupt", "--delay-us", "--silent",
+        "--stuck", "--alarm", "--vanish-at", "--torque-off-at", "--brownout-at"}) {
+    EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing from\n" << r.out;
+  }
+}
+
+// The forms the hand-written parser took stay: --flag=value, and a bps --baud that sets the
+// master's rate too.
+TEST(DxlSim, FlagEqualsValueAndBaudInBpsStillWork) {
+  DxlSim sim({"--ids=1", "--baud=57600"});
+  MonoClock clock;
+  PtyPort port(clock);
+  ASSERT_FALSE(sim.path().empty());
+  ASSERT_TRUE(port.open(sim.path(), 57600));
+  EXPECT_EQ(tx(port, clock, packet(1, 0x02, {4, 1}), 200ms), hex("FF FF 01 03 00 22 D9"));
+  EXPECT_EQ(sim.stop(), 0);
 }
 
 }  // namespace
