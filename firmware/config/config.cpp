@@ -115,7 +115,7 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
       {"bus", {"baud", "return_delay_us", "reply_margin_us", "echo", "direction_pin", "retries"}},
       {"loop",
        {"rate_hz", "on_fault", "missed_deadline_budget", "overload_time_s", "approach_speed_dps",
-        "feedback"}},
+        "feedback", "max_tracking_error_deg", "tracking_fault_s"}},
       {"sim", {"backend", "seed"}},
   };
   return s;
@@ -672,6 +672,13 @@ LoopConfig read_loop(const Ctx& ctx, const YAML::Node& root, const LimitsConfig&
               " deg/s), got " + fmt_num(l.approach_speed_dps));
   l.feedback = r.choice("feedback", 0, {"full", "round-robin"}) == 0 ? Feedback::kFull
                                                                      : Feedback::kRoundRobin;
+  l.max_tracking_error_deg = r.number("max_tracking_error_deg", l.max_tracking_error_deg);
+  require(r, "max_tracking_error_deg",
+          l.max_tracking_error_deg > 0.0 && l.max_tracking_error_deg <= 300.0,
+          "must be in (0, 300] deg, got " + fmt_num(l.max_tracking_error_deg));
+  l.tracking_fault_s = r.number("tracking_fault_s", l.tracking_fault_s);
+  require(r, "tracking_fault_s", l.tracking_fault_s > 0.0,
+          "must be > 0 s, got " + fmt_num(l.tracking_fault_s));
   return l;
 }
 

@@ -100,8 +100,14 @@ struct BusConfig {
 struct LoopConfig {
   double rate_hz = 100.0;  // (0, 1000]
   OnFault on_fault = OnFault::kHold;
-  int missed_deadline_budget = 10;   // late ticks in a row before it is a fault, >= 1
-  double overload_time_s = 0.5;      // load above the torque limit this long = overload, > 0
+  int missed_deadline_budget = 10;  // late ticks in a row before it is a fault, >= 1
+  double overload_time_s = 0.5;     // load above the torque limit this long = overload, > 0
+  // Tracking: |present - commanded| beyond what the servo's lag explains (planned speed x one
+  // feedback period plus the wire), above this bound for tracking_fault_s, is a fault. 15 deg is
+  // the AX-12's compliance band (margin 1 + slope 32 units = 9.7 deg, its deflection at full
+  // torque) with half again for the speed controller; (0, 300].
+  double max_tracking_error_deg = 15.0;
+  double tracking_fault_s = 0.2;     // > 0
   double approach_speed_dps = 30.0;  // moving to the first pose, (0, max_joint_speed_dps]
   Feedback feedback = Feedback::kFull;
 };

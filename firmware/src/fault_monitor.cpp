@@ -20,6 +20,10 @@ const char* to_string(FaultKind k) {
       return "measured overload";
     case FaultKind::kGoalOutOfRange:
       return "goal outside the joint range (internal)";
+    case FaultKind::kTracking:
+      return "tracking error";
+    case FaultKind::kTorqueOff:
+      return "torque found off";
   }
   return "unknown";
 }
@@ -85,6 +89,29 @@ void FaultMonitor::on_goal_out_of_range(int joint, double goal_rad, double t_s) 
   if (fault_.kind == FaultKind::kGoalOutOfRange && fault_.joint == joint + 1) {
     fault_.value = goal_rad;
   }
+}
+
+void FaultMonitor::on_tracking(int joint, double excess_rad, double t_s) {
+  const auto j = static_cast<std::size_t>(joint);
+  if (!(excess_rad > cfg_.tracking_limit_rad)) {  // NaN counts as off track
+    if (!std::isnan(excess_rad)) {
+      off_track_[j] = false;
+      return;
+    }
+  }
+  if (!off_track_[j]) {
+    off_track_[j] = true;
+    off_track_since_s_[j] = t_s;
+  } else if (t_s - off_track_since_s_[j] > cfg_.tracking_time_s) {
+    trip(FaultKind::kTracking, joint, t_s);
+    if (fault_.kind == FaultKind::kTracking && fault_.joint == joint + 1) {
+      fault_.value = excess_rad;
+    }
+  }
+}
+
+void FaultMonitor::on_torque_enable(int joint, bool on, double t_s) {
+  if (!on) trip(FaultKind::kTorqueOff, joint, t_s);
 }
 
 bool FaultMonitor::joint_faulted(int joint) const {

@@ -1,5 +1,5 @@
 #pragma once
-// The fault monitor of the gait loop (issue 5, "Faults"). Fed once a tick with what the bus
+// The fault monitor of the gait loop. Fed once a tick with what the bus
 // reported; latches the first fault, which the loop turns into its fault policy (hold/relax) and
 // exit 3. Pure bookkeeping: no I/O, no allocation, no logging (describe() is for after the loop).
 //
@@ -13,7 +13,12 @@
 //  - a measured load above the torque limit (limits.max_torque_nm) for longer than
 //    loop.overload_time_s: an overload before the servo's own alarm trips;
 //  - a goal outside the joint range reaching the last-line check (an internal fault: whatever
-//    computed it, it is never sent).
+//    computed it, it is never sent);
+//  - a tracking error (present against commanded position, less what the servo's lag explains)
+//    above loop.max_tracking_error_deg for longer than loop.tracking_fault_s: a servo that does
+//    not follow (limp, blocked, slipping);
+//  - Torque Enable read back 0 from a servo the loop drives: another master turned it off, or
+//    the servo reset (a brown-out: its RAM powers up with the torque off).
 #include <array>
 #include <cstdint>
 #include <string>
@@ -22,7 +27,7 @@ namespace snake3::app {
 
 inline constexpr int kMonitorMaxJoints = 32;
 inline constexpr int kMissingRepliesLimit = 3;
-// Error byte bits (reference dynamixel-protocol1.md, "Error byte"): 0 input voltage, 1 angle
+// Error byte bits: 0 input voltage, 1 angle
 // limit, 2 overheating, 5 overload. Range (3), checksum (4) and instruction (6) describe the
 // instruction a servo received, not the robot: they are counted, not faults.
 inline constexpr std::uint8_t kFaultErrorMask = 0x01 | 0x02 | 0x04 | 0x20;
@@ -35,6 +40,8 @@ enum class FaultKind {
   kDeadlines,       // missed-deadline budget exceeded
   kOverload,        // measured load above the limit for too long
   kGoalOutOfRange,  // last-line limit check refused a goal (internal)
+  kTracking,        // present position does not follow the commanded one
+  kTorqueOff,       // Torque Enable read back 0 while the loop drives the servo
 };
 
 [[nodiscard]] const char* to_string(FaultKind k);
@@ -44,8 +51,9 @@ struct Fault {
   int joint = 0;  // 1-based joint, 0 when not one servo's (bus, deadlines)
   int id = -1;    // servo ID, -1 when not one servo's
   std::uint8_t error_bits = 0;
-  double t_s = 0;      // gait time of detection
-  double value = 0;    // load N·m (overload), goal rad (out of range), late ticks (deadlines)
+  double t_s = 0;  // gait time of detection
+  // load N·m (overload), goal rad (out of range), late ticks (deadlines), tracking error rad
+  double value = 0;
   int code = 0;        // the bus error code (BusError as int) when kind == kBusError
   std::string detail;  // filled by describe() after the loop, never in the tick
 };
@@ -55,6 +63,8 @@ struct MonitorConfig {
   std::array<int, kMonitorMaxJoints> ids{};
   double load_limit_nm = 1.5;
   double overload_time_s = 0.5;
+  double tracking_limit_rad = 0.26;
+  double tracking_time_s = 0.2;
 };
 
 class FaultMonitor {
@@ -68,6 +78,11 @@ class FaultMonitor {
   void on_bus_error(int code, double t_s);
   void on_deadlines_exceeded(int consecutive, double t_s);
   void on_goal_out_of_range(int joint, double goal_rad, double t_s);
+  // The joint's tracking error this tick (rad, already less what its lag explains; <= 0: on
+  // track).
+  void on_tracking(int joint, double excess_rad, double t_s);
+  // Torque Enable as read back from the joint's servo.
+  void on_torque_enable(int joint, bool on, double t_s);
 
   [[nodiscard]] bool tripped() const { return fault_.kind != FaultKind::kNone; }
   [[nodiscard]] const Fault& fault() const { return fault_; }
@@ -87,6 +102,8 @@ class FaultMonitor {
   std::array<int, kMonitorMaxJoints> missing_run_{};
   std::array<double, kMonitorMaxJoints> over_since_s_{};  // < 0: not above the limit
   std::array<bool, kMonitorMaxJoints> over_{};
+  std::array<double, kMonitorMaxJoints> off_track_since_s_{};
+  std::array<bool, kMonitorMaxJoints> off_track_{};
   std::array<std::uint8_t, kMonitorMaxJoints> bits_seen_{};
   std::int64_t missing_total_ = 0;
   std::int64_t other_bits_total_ = 0;

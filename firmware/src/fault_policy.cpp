@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <numbers>
 
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/error_bits.hpp"
@@ -42,6 +43,17 @@ std::string describe_fault(const Fault& f, const FaultContext& ctx) {
                          limit);
       break;
     }
+    case FaultKind::kTracking:
+      what = fmt::format(
+          "{:.1f} deg off the commanded position beyond the servo's lag, above {:.1f} deg for "
+          "more than {:.2f} s",
+          f.value * 180.0 / std::numbers::pi, ctx.max_tracking_error_deg, ctx.tracking_fault_s);
+      break;
+    case FaultKind::kTorqueOff:
+      what =
+          "Torque Enable reads 0 while the loop drives it (turned off by another master, or the "
+          "servo reset: its RAM powers up with the torque off)";
+      break;
     case FaultKind::kNone:
       what = "none";
       break;

@@ -22,6 +22,8 @@ struct FaultContext {
   int missed_deadline_budget = 0;
   double max_torque_nm = 0;
   double overload_time_s = 0;
+  double max_tracking_error_deg = 0;
+  double tracking_fault_s = 0;
   std::string port_error;  // the port's last error, for a bus fault
 };
 

@@ -1,6 +1,7 @@
 #include "run_summary.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <numbers>
 
@@ -30,12 +31,28 @@ std::string format_summary(const RunSummary& s, const std::vector<dxl::JointMap>
       s.bus.packets_sent, s.bus.packets_received, s.bus.timeouts, s.bus.checksum_errors,
       s.bus.retries, s.bus.wrong_ids, s.bus.truncated);
   o += fmt::format("start-up        {} EEPROM register writes\n", s.eeprom_writes);
-  o += "joint  id  peak goal          peak predicted torque  peak measured load\n";
+  o += "joint  id  peak goal          peak predicted torque  peak measured load  tracking\n";
   for (std::size_t j = 0; j < s.joints.size() && j < joints.size(); ++j) {
     const auto& js = s.joints[j];
-    o += fmt::format("{:5d} {:3d}  {:6.3f} rad {:5.1f}°  {:8.3f} N·m             {:7.3f} N·m\n",
-                     j + 1, joints[j].id, js.peak_goal_rad, js.peak_goal_rad * kRadToDeg,
-                     js.peak_predicted_torque_nm, js.peak_load_nm);
+    o += fmt::format(
+        "{:5d} {:3d}  {:6.3f} rad {:5.1f}°  {:8.3f} N·m             {:7.3f} N·m  {:6.1f}°\n", j + 1,
+        joints[j].id, js.peak_goal_rad, js.peak_goal_rad * kRadToDeg, js.peak_predicted_torque_nm,
+        js.peak_load_nm, js.peak_tracking_error_rad * kRadToDeg);
+  }
+  if (!s.final_state.empty()) {
+    std::vector<int> on, off, unknown;
+    std::string where;
+    for (const auto& f : s.final_state) {
+      (f.torque_known ? (f.torque_on ? on : off) : unknown).push_back(f.id);
+      where += f.position_known ? fmt::format(" {:.3f}", f.pos_rad) : std::string(" ?");
+    }
+    o +=
+        fmt::format("final state     read back: torque on {}, off {}{}\n",
+                    on.empty() ? "none" : fmt::format("servo {}", fmt::join(on, ",")),
+                    off.empty() ? "none" : fmt::format("servo {}", fmt::join(off, ",")),
+                    unknown.empty() ? std::string()
+                                    : fmt::format(", no answer servo {}", fmt::join(unknown, ",")));
+    o += fmt::format("final pose      rad{}\n", where);
   }
   if (s.goals_refused > 0) o += fmt::format("goals refused   {}\n", s.goals_refused);
   if (s.telemetry_path.empty()) {

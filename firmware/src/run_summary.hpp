@@ -17,6 +17,17 @@ struct JointSummary {
   double peak_goal_rad = 0;             // max |commanded angle|
   double peak_predicted_torque_nm = 0;  // max |tau| of the plan
   double peak_load_nm = 0;              // max |measured load|
+  // max tracking error beyond what the servo's lag explains (rad)
+  double peak_tracking_error_rad = 0;
+};
+
+// One servo as read back after the loop's policy (hold or relax).
+struct ServoReadBack {
+  int id = 0;
+  bool torque_known = false;  // Torque Enable answered
+  bool torque_on = false;
+  bool position_known = false;  // Present Position answered
+  double pos_rad = 0;           // joint angle
 };
 
 struct RunSummary {
@@ -44,6 +55,7 @@ struct RunSummary {
   Fault fault{};
   std::string fault_text;
   std::uint64_t eeprom_writes = 0;  // registers written at start-up (0 on a configured chain)
+  std::vector<ServoReadBack> final_state;  // read back after the policy
 };
 
 [[nodiscard]] std::string format_summary(const RunSummary& s,

@@ -10,6 +10,8 @@
 
 #include "exit_codes.hpp"
 #include "fault_policy.hpp"
+#include "snake3/dxl/control_table.hpp"
+#include "snake3/dxl/units.hpp"
 
 namespace snake3::app {
 namespace {
@@ -50,6 +52,8 @@ Robot::Robot(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, c
         }
         m.load_limit_nm = cfg_.limits.max_torque_nm;
         m.overload_time_s = cfg_.loop.overload_time_s;
+        m.tracking_limit_rad = cfg_.loop.max_tracking_error_deg * kDegToRad;
+        m.tracking_time_s = cfg_.loop.tracking_fault_s;
         return m;
       }()) {
   summary_.joints.resize(joints_.size());
@@ -78,6 +82,7 @@ StartupStatus Robot::configure_servos() {
 StartupStatus Robot::activate() {
   auto st = activate_servos(bus_, joints_, cfg_.loop.approach_speed_dps * kDegToRad,
                             std::span(approach_from_rad_.data(), joints_.size()),
+                            std::span(approach_offset_rad_.data(), joints_.size()),
                             std::span(goal_units_.data(), joints_.size()));
   if (!st) return st;
   last_sent_units_ = goal_units_;
@@ -96,6 +101,8 @@ std::string Robot::describe_fault() const {
   ctx.missed_deadline_budget = cfg_.loop.missed_deadline_budget;
   ctx.max_torque_nm = cfg_.limits.max_torque_nm;
   ctx.overload_time_s = cfg_.loop.overload_time_s;
+  ctx.max_tracking_error_deg = cfg_.loop.max_tracking_error_deg;
+  ctx.tracking_fault_s = cfg_.loop.tracking_fault_s;
   ctx.port_error = hal::to_string(bus_.last_port_error());
   return app::describe_fault(monitor_.fault(), ctx);
 }
@@ -111,6 +118,27 @@ void Robot::apply_policy(bool fault) {
   app::apply_policy(bus_, in);
 }
 
+void Robot::read_back_final_state() {
+  // What the servos say after the policy, never what the policy meant to do.
+  summary_.final_state.clear();
+  for (std::size_t k = 0; k < joints_.size(); ++k) {
+    ServoReadBack rb;
+    rb.id = joints_[k].id;
+    std::array<std::uint8_t, 1> te{};
+    std::array<std::uint8_t, 2> pos{};
+    auto t = bus_.read(joints_[k].id, dxl::kTorqueEnable.address, te);
+    auto p = bus_.read(joints_[k].id, dxl::kPresentPosition.address, pos);
+    rb.torque_known = static_cast<bool>(t);
+    rb.torque_on = t && te[0] != 0;
+    rb.position_known = static_cast<bool>(p);
+    if (p) rb.pos_rad = joints_[k].units_to_rad(dxl::get_u16(pos[0], pos[1]));
+    summary_.final_state.push_back(rb);
+  }
+  for (std::size_t k = 0; k < joints_.size() && k < summary_.joints.size(); ++k) {
+    summary_.joints[k].peak_tracking_error_rad = std::max(0.0, tracking_worst_rad_[k]);
+  }
+}
+
 int Robot::finish() {
   realtime_.reset();
   signals_.reset();
@@ -120,7 +148,10 @@ int Robot::finish() {
     summary_.fault_text = describe_fault();
     spdlog::error("fault: {}", summary_.fault_text);
   }
-  if (loop_begun_) apply_policy(fault);
+  if (loop_begun_) {
+    apply_policy(fault);
+    read_back_final_state();
+  }
   if (telemetry_) {
     if (!telemetry_->close()) spdlog::error("telemetry: writing {} failed", telemetry_->path());
     summary_.telemetry_path = telemetry_->path();

@@ -107,6 +107,8 @@ class Robot {
   void sample_goals(const TickTiming& timing);
   bool send_goals();
   void read_feedback(double t_s);
+  void check_torque(double t_s);
+  void read_back_final_state();
   void status_line_if_due();
   void install_signals();
   void apply_policy(bool fault);
@@ -157,6 +159,13 @@ class Robot {
   std::size_t extra_columns_ = 0;  // of opt_.telemetry_extra, when the telemetry is open
   int reads_per_tick_ = 0;
   int rr_next_ = 0;
+  int torque_reads_per_tick_ = 1;
+  int torque_rr_next_ = 0;
+  // Tracking supervision: what the servo's lag explains of |present - goal| this tick.
+  double tracking_lag_s_ = 0;
+  std::array<double, kMaxServos> track_allow_rad_{};
+  std::array<double, kMaxServos> approach_offset_rad_{};  // |present - start| at activation
+  std::array<double, kMaxServos> tracking_worst_rad_{};
 
   // Counters, reported outside the tick (status line, summary).
   RunSummary summary_{};

@@ -27,6 +27,8 @@ constexpr double kBusShareOfPeriod = 0.8;
 // Moving Speed is set this much above the planned joint speed so the servo's own speed
 // control never lags the trajectory it is asked to follow point by point.
 constexpr double kSpeedHeadroom = 1.2;
+// Every servo's Torque Enable is read back at least this often (s).
+constexpr double kTorqueCheckPeriodS = 0.25;
 // SCHED_FIFO priority of the loop thread: above ordinary work, below the kernel's own threads.
 constexpr int kLoopPriority = 50;
 
@@ -68,14 +70,21 @@ StartupStatus Robot::begin_loop() {
   const auto rd_us = static_cast<std::uint32_t>(cfg_.bus.return_delay_us);
   const hal::Nanos period = sched_.period();
   const auto allowed = duration_cast<hal::Nanos>(period * kBusShareOfPeriod);
+  // Torque Enable of every servo, round-robin: each one within kTorqueCheckPeriodS.
+  torque_reads_per_tick_ = std::clamp(
+      static_cast<int>(std::ceil(n_ / (cfg_.loop.rate_hz * kTorqueCheckPeriodS))), 1, n_);
+  const hal::Nanos torque_wire = torque_reads_per_tick_ * dxl::torque_read_wire_time(baud, rd_us);
+  auto wire = [&](int reads) { return dxl::tick_wire_time(n_, reads, baud, rd_us) + torque_wire; };
   reads_per_tick_ = n_;
   if (cfg_.loop.feedback == config::Feedback::kRoundRobin) reads_per_tick_ = 1;
-  while (opt_.adapt_feedback && reads_per_tick_ > 1 &&
-         dxl::tick_wire_time(n_, reads_per_tick_, baud, rd_us) > allowed) {
+  while (opt_.adapt_feedback && reads_per_tick_ > 1 && wire(reads_per_tick_) > allowed) {
     --reads_per_tick_;
   }
-  const hal::Nanos full = dxl::tick_wire_time(n_, n_, baud, rd_us);
-  summary_.bus_budget_us = micros(dxl::tick_wire_time(n_, reads_per_tick_, baud, rd_us));
+  const hal::Nanos full = wire(n_);
+  summary_.bus_budget_us = micros(wire(reads_per_tick_));
+  // A servo follows its goal one period behind (the goal sent this tick is read back at once)
+  // plus the time its feedback takes on the wire; a second period covers wake-up jitter.
+  tracking_lag_s_ = 2.0 * seconds(period) + micros(wire(reads_per_tick_)) * 1e-6;
   summary_.servos_read_per_tick = reads_per_tick_;
   if (reads_per_tick_ < n_ && cfg_.loop.feedback == config::Feedback::kFull) {
     spdlog::warn(
@@ -84,10 +93,10 @@ StartupStatus Robot::begin_loop() {
         micros(full), baud, rd_us, kBusShareOfPeriod * 100, micros(period), reads_per_tick_, n_);
   } else {
     spdlog::info(
-        "wire budget: {:.0f} us a tick ({} reads) of the {:.0f} us period at {} bps, "
-        "return delay {} us{}",
-        summary_.bus_budget_us, reads_per_tick_, micros(period), baud, rd_us,
-        reads_per_tick_ < n_ ? " (round-robin feedback)" : "");
+        "wire budget: {:.0f} us a tick ({} reads, {} Torque Enable) of the {:.0f} us period at "
+        "{} bps, return delay {} us{}",
+        summary_.bus_budget_us, reads_per_tick_, torque_reads_per_tick_, micros(period), baud,
+        rd_us, reads_per_tick_ < n_ ? " (round-robin feedback)" : "");
   }
 
   if (opt_.realtime_priority) {
@@ -124,6 +133,8 @@ void Robot::sample_goals(const TickTiming& timing) {
       const auto k = static_cast<std::size_t>(j);
       goal_rad_[k] = approach_from_rad_[k] + u * (first_pose_rad_[k] - approach_from_rad_[k]);
       speed_radps_[k] = speed;
+      // A joint that started outside its range is still on its way into it.
+      track_allow_rad_[k] = approach_offset_rad_[k] + speed * tracking_lag_s_;
     }
     return;
   }
@@ -132,6 +143,7 @@ void Robot::sample_goals(const TickTiming& timing) {
     const auto k = static_cast<std::size_t>(j);
     goal_rad_[k] = sample_.phi_rad[k];
     speed_radps_[k] = sample_.dphi_radps[k] * kSpeedHeadroom;
+    track_allow_rad_[k] = std::fabs(sample_.dphi_radps[k]) * tracking_lag_s_;
   }
 }
 
@@ -200,11 +212,34 @@ void Robot::read_feedback(double t_s) {
     row_.err[k] = res->error.raw;
     row_.have_feedback[k] = true;
     monitor_.on_reply(j, res->error.raw, load, t_s);
+    if (any_goal_sent_) {
+      const double off = std::fabs(row_.pos_rad[k] - goal_rad_[k]) - track_allow_rad_[k];
+      monitor_.on_tracking(j, off, t_s);
+      if (off > tracking_worst_rad_[k]) tracking_worst_rad_[k] = off;
+    }
     auto& js = summary_.joints[k];
     js.peak_load_nm = std::max(js.peak_load_nm, std::fabs(load));
     status_peak_load_nm_ = std::max(status_peak_load_nm_, std::fabs(load));
   }
   rr_next_ = (rr_next_ + reads_per_tick_) % n_;
+}
+
+void Robot::check_torque(double t_s) {
+  for (int r = 0; r < torque_reads_per_tick_; ++r) {
+    const int j = torque_rr_next_;
+    torque_rr_next_ = (torque_rr_next_ + 1) % n_;
+    std::array<std::uint8_t, 1> b{};
+    auto res = bus_.read(joints_[static_cast<std::size_t>(j)].id, dxl::kTorqueEnable.address, b);
+    if (!res) {
+      if (res.error() == BusError::kPort || res.error() == BusError::kPin) {
+        monitor_.on_bus_error(static_cast<int>(res.error()), t_s);
+        return;
+      }
+      monitor_.on_missing(j, t_s);
+      continue;
+    }
+    monitor_.on_torque_enable(j, b[0] != 0, t_s);
+  }
 }
 
 bool Robot::tick() {
@@ -246,6 +281,7 @@ bool Robot::tick() {
     if (!monitor_.tripped()) (void)send_goals();
   }
   if (!monitor_.tripped()) read_feedback(last_t_s_);
+  if (!monitor_.tripped()) check_torque(last_t_s_);
 
   const hal::Nanos busy = sched_.end_tick();
   if (sched_.budget_exceeded())

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <numbers>
 
 #include "exit_codes.hpp"
@@ -186,7 +187,7 @@ StartupStatus provision_servos(dxl::Bus& bus, const std::vector<JointMap>& joint
 
 StartupStatus activate_servos(dxl::Bus& bus, const std::vector<JointMap>& joints,
                               double approach_radps, std::span<double> from_rad,
-                              std::span<std::uint16_t> goal_units) {
+                              std::span<double> outside_rad, std::span<std::uint16_t> goal_units) {
   const std::uint16_t approach_units = dxl::radps_to_speed(approach_radps);
   std::array<std::array<std::uint8_t, 4>, kMaxChain> data{};
   std::array<dxl::SyncEntry, kMaxChain> entries{};
@@ -204,6 +205,7 @@ StartupStatus activate_servos(dxl::Bus& bus, const std::vector<JointMap>& joints
     // at the approach speed).
     const auto start = std::clamp(present, jm.min_units, jm.max_units);
     from_rad[j] = jm.units_to_rad(start);
+    outside_rad[j] = std::fabs(jm.units_to_rad(present) - from_rad[j]);
     goal_units[j] = start;
     data[j] = {dxl::lo_byte(start), dxl::hi_byte(start), dxl::lo_byte(approach_units),
                dxl::hi_byte(approach_units)};

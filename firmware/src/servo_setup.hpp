@@ -42,9 +42,11 @@ using StartupStatus = Result<void, StartupError>;
                                              std::uint64_t& eeprom_writes);
 
 // Goal = present position (clamped into the joint range) at `approach_radps`, then torque on.
-// `from_rad` receives each joint's starting angle and `goal_units` the goal sent.
+// `from_rad` receives each joint's starting angle, `outside_rad` how far outside its range the
+// joint was (0 inside it) and `goal_units` the goal sent.
 [[nodiscard]] StartupStatus activate_servos(dxl::Bus& bus, const std::vector<JointMap>& joints,
                                             double approach_radps, std::span<double> from_rad,
+                                            std::span<double> outside_rad,
                                             std::span<std::uint16_t> goal_units);
 
 }  // namespace snake3::app

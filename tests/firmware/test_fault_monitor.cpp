@@ -1,6 +1,8 @@
 // The fault monitor: which reports are faults, which are not, and that the first one latches.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "src/fault_monitor.hpp"
 
 namespace snake3::app {
@@ -92,6 +94,50 @@ TEST(FaultMonitor, GoalOutsideTheRangeIsAnInternalFault) {
   EXPECT_EQ(m.fault().kind, FaultKind::kGoalOutOfRange);
   EXPECT_EQ(m.fault().joint, 2);
   EXPECT_DOUBLE_EQ(m.fault().value, 1.2);
+}
+
+TEST(FaultMonitor, ATrackingErrorIsAFaultOnlyWhenItLastsLongerThanTheTime) {
+  auto c = three_servos();
+  c.tracking_limit_rad = 0.25;
+  c.tracking_time_s = 0.2;
+  FaultMonitor m(c);
+  // Off track for 0.15 s, back on track, off again: the time starts over.
+  for (double t = 0; t <= 0.15; t += 0.01) m.on_tracking(1, 0.3, t);
+  m.on_tracking(1, 0.1, 0.16);
+  for (double t = 0.17; t <= 0.35; t += 0.01) m.on_tracking(1, 0.3, t);
+  EXPECT_FALSE(m.tripped());
+  // At the limit is on track; beyond it for more than 0.2 s is the fault.
+  for (double t = 0.4; t <= 0.6; t += 0.01) m.on_tracking(2, 0.25, t);
+  EXPECT_FALSE(m.tripped());
+  for (double t = 0.7; t < 0.95; t += 0.01) m.on_tracking(2, 0.26, t);
+  ASSERT_TRUE(m.tripped());
+  EXPECT_EQ(m.fault().kind, FaultKind::kTracking);
+  EXPECT_EQ(m.fault().joint, 3);
+  EXPECT_EQ(m.fault().id, 13);
+  EXPECT_DOUBLE_EQ(m.fault().value, 0.26);
+  EXPECT_GT(m.fault().t_s, 0.9);
+  EXPECT_TRUE(m.joint_faulted(2));
+}
+
+TEST(FaultMonitor, ANanTrackingErrorIsNeverOnTrack) {
+  auto c = three_servos();
+  c.tracking_time_s = 0.05;
+  FaultMonitor m(c);
+  for (double t = 0; t < 0.1; t += 0.01) m.on_tracking(0, std::nan(""), t);
+  ASSERT_TRUE(m.tripped());
+  EXPECT_EQ(m.fault().kind, FaultKind::kTracking);
+}
+
+TEST(FaultMonitor, TorqueFoundOffIsAFaultAtOnce) {
+  FaultMonitor m(three_servos());
+  m.on_torque_enable(0, true, 1.0);
+  EXPECT_FALSE(m.tripped());
+  m.on_torque_enable(1, false, 1.01);
+  ASSERT_TRUE(m.tripped());
+  EXPECT_EQ(m.fault().kind, FaultKind::kTorqueOff);
+  EXPECT_EQ(m.fault().id, 12);
+  EXPECT_DOUBLE_EQ(m.fault().t_s, 1.01);
+  EXPECT_STREQ(to_string(m.fault().kind), "torque found off");
 }
 
 }  // namespace

@@ -14,6 +14,9 @@ inline constexpr std::uint32_t kTurnaroundUs = 20;
 // and the servo's answer delay (its return delay, at least the turnaround).
 [[nodiscard]] hal::Nanos feedback_read_wire_time(std::uint32_t baud, std::uint32_t return_delay_us);
 
+// One READ(24, 1) of Torque Enable: an 8-byte request and a 7-byte status.
+[[nodiscard]] hal::Nanos torque_read_wire_time(std::uint32_t baud, std::uint32_t return_delay_us);
+
 // Nominal wire time of one tick at `baud`: one SYNC_WRITE of goal + speed (4 bytes) to
 // `servos` servos plus `reads` feedback reads.
 [[nodiscard]] hal::Nanos tick_wire_time(int servos, int reads, std::uint32_t baud,
