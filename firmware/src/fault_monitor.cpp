@@ -24,6 +24,8 @@ const char* to_string(FaultKind k) {
       return "tracking error";
     case FaultKind::kTorqueOff:
       return "torque found off";
+    case FaultKind::kTelemetry:
+      return "telemetry write failed";
   }
   return "unknown";
 }

@@ -18,7 +18,8 @@
 //    above loop.max_tracking_error_deg for longer than loop.tracking_fault_s: a servo that does
 //    not follow (limp, blocked, slipping);
 //  - Torque Enable read back 0 from a servo the loop drives: another master turned it off, or
-//    the servo reset (a brown-out: its RAM powers up with the torque off).
+//    the servo reset (a brown-out: its RAM powers up with the torque off);
+//  - a telemetry write that failed (the record of the run is no longer complete).
 #include <array>
 #include <cstdint>
 #include <string>
@@ -42,6 +43,7 @@ enum class FaultKind {
   kGoalOutOfRange,  // last-line limit check refused a goal (internal)
   kTracking,        // present position does not follow the commanded one
   kTorqueOff,       // Torque Enable read back 0 while the loop drives the servo
+  kTelemetry,       // writing the telemetry file failed
 };
 
 [[nodiscard]] const char* to_string(FaultKind k);
@@ -83,6 +85,7 @@ class FaultMonitor {
   void on_tracking(int joint, double excess_rad, double t_s);
   // Torque Enable as read back from the joint's servo.
   void on_torque_enable(int joint, bool on, double t_s);
+  void on_telemetry_failed(double t_s) { trip(FaultKind::kTelemetry, -1, t_s); }
 
   [[nodiscard]] bool tripped() const { return fault_.kind != FaultKind::kNone; }
   [[nodiscard]] const Fault& fault() const { return fault_; }

@@ -54,6 +54,10 @@ std::string describe_fault(const Fault& f, const FaultContext& ctx) {
           "Torque Enable reads 0 while the loop drives it (turned off by another master, or the "
           "servo reset: its RAM powers up with the torque off)";
       break;
+    case FaultKind::kTelemetry:
+      who = "telemetry";
+      what = ctx.telemetry_error + "; the file holds every row up to the failure, whole";
+      break;
     case FaultKind::kNone:
       what = "none";
       break;

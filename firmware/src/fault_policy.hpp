@@ -24,7 +24,8 @@ struct FaultContext {
   double overload_time_s = 0;
   double max_tracking_error_deg = 0;
   double tracking_fault_s = 0;
-  std::string port_error;  // the port's last error, for a bus fault
+  std::string port_error;       // the port's last error, for a bus fault
+  std::string telemetry_error;  // what failed, for a telemetry fault
 };
 
 // "servo 3 (joint 3): no reply: 3 consecutive missing replies at t = 3.105 s".

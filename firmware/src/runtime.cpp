@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstring>
 #include <numbers>
 
 #include "exit_codes.hpp"
@@ -68,6 +69,8 @@ StartupStatus Robot::open_and_check() {
     return fail(StartupError{kExitUsage,
                              fmt::format("servos: {} joints, 1..{} supported", n_, kMaxServos)});
   }
+  // Every output is checked before the first byte goes on the bus.
+  if (auto st = open_telemetry(); !st) return st;
   const std::uint32_t baud =
       opt_.baud != 0 ? opt_.baud : static_cast<std::uint32_t>(cfg_.bus.baud_bps);
   return open_chain(port_, bus_, joints_, opt_.port_path, baud);
@@ -104,6 +107,10 @@ std::string Robot::describe_fault() const {
   ctx.max_tracking_error_deg = cfg_.loop.max_tracking_error_deg;
   ctx.tracking_fault_s = cfg_.loop.tracking_fault_s;
   ctx.port_error = hal::to_string(bus_.last_port_error());
+  if (telemetry_) {
+    ctx.telemetry_error = fmt::format("writing {} failed: {}", telemetry_->path(),
+                                      std::strerror(telemetry_->write_errno()));
+  }
   return app::describe_fault(monitor_.fault(), ctx);
 }
 
@@ -142,7 +149,7 @@ void Robot::read_back_final_state() {
 int Robot::finish() {
   realtime_.reset();
   signals_.reset();
-  const bool fault = monitor_.tripped();
+  bool fault = monitor_.tripped();
   if (fault) {
     summary_.fault = monitor_.fault();
     summary_.fault_text = describe_fault();
@@ -153,7 +160,18 @@ int Robot::finish() {
     read_back_final_state();
   }
   if (telemetry_) {
-    if (!telemetry_->close()) spdlog::error("telemetry: writing {} failed", telemetry_->path());
+    if (!telemetry_->close()) {
+      spdlog::error("telemetry: writing {} failed: {}", telemetry_->path(),
+                    std::strerror(telemetry_->write_errno()));
+      if (!fault) {
+        // The last batch did not reach the file: still a write error of the run.
+        monitor_.on_telemetry_failed(last_t_s_);
+        fault = true;
+        summary_.fault = monitor_.fault();
+        summary_.fault_text = describe_fault();
+        spdlog::error("fault: {}", summary_.fault_text);
+      }
+    }
     summary_.telemetry_path = telemetry_->path();
     summary_.telemetry_rows = telemetry_->rows_written();
     summary_.telemetry_dropped = telemetry_->rows_dropped();

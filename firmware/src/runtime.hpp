@@ -74,11 +74,13 @@ class Robot {
   Robot(const Robot&) = delete;
   Robot& operator=(const Robot&) = delete;
 
+  // Opens the telemetry file (refused: exit 2, before the first byte on the bus), then the
+  // port, and pings every configured ID.
   StartupStatus open_and_check();
   StartupStatus configure_servos();
   StartupStatus plan_gait();
   StartupStatus activate();
-  // Opens telemetry, enters real time, starts the schedule.
+  // Works out the wire budget, enters real time, starts the schedule.
   StartupStatus begin_loop();
   // One tick. False once the loop is over (gait done, stopped at rest, or a fault).
   bool tick();
@@ -110,6 +112,7 @@ class Robot {
   void check_torque(double t_s);
   void read_back_final_state();
   void status_line_if_due();
+  StartupStatus open_telemetry();
   void install_signals();
   void apply_policy(bool fault);
   [[nodiscard]] std::string describe_fault() const;
@@ -170,6 +173,7 @@ class Robot {
   // Counters, reported outside the tick (status line, summary).
   RunSummary summary_{};
   hal::Nanos next_status_{0};
+  hal::Nanos last_batch_{0};  // when the last telemetry batch went to the writer
   std::int64_t status_ticks_ = 0;
   hal::Nanos status_worst_late_{0};
   double status_peak_load_nm_ = 0;

@@ -27,6 +27,8 @@ constexpr double kBusShareOfPeriod = 0.8;
 // Moving Speed is set this much above the planned joint speed so the servo's own speed
 // control never lags the trajectory it is asked to follow point by point.
 constexpr double kSpeedHeadroom = 1.2;
+// Telemetry rows go to the file at least this often: what a SIGKILL can lose.
+constexpr hal::Nanos kTelemetryBatch = std::chrono::milliseconds(100);
 // Every servo's Torque Enable is read back at least this often (s).
 constexpr double kTorqueCheckPeriodS = 0.25;
 // SCHED_FIFO priority of the loop thread: above ordinary work, below the kernel's own threads.
@@ -41,18 +43,22 @@ double micros(hal::Nanos d) {
 
 }  // namespace
 
-StartupStatus Robot::begin_loop() {
-  if (!opt_.telemetry_path.empty()) {
-    const auto& extra = opt_.telemetry_extra;
-    if (!extra.empty() && !extra.sample) {
-      return fail(StartupError{kExitUsage, "telemetry: extra columns without a sampler"});
-    }
-    std::string err;
-    telemetry_ =
-        TelemetryWriter::open(opt_.telemetry_path, n_, opt_.lossless_telemetry, err, extra.columns);
-    if (!telemetry_) return fail(StartupError{kExitUsage, err});
-    extra_columns_ = extra.columns.size();
+StartupStatus Robot::open_telemetry() {
+  if (opt_.telemetry_path.empty() || telemetry_) return {};
+  const auto& extra = opt_.telemetry_extra;
+  if (!extra.empty() && !extra.sample) {
+    return fail(StartupError{kExitUsage, "telemetry: extra columns without a sampler"});
   }
+  std::string err;
+  telemetry_ =
+      TelemetryWriter::open(opt_.telemetry_path, n_, opt_.lossless_telemetry, err, extra.columns);
+  if (!telemetry_) return fail(StartupError{kExitUsage, err});
+  extra_columns_ = extra.columns.size();
+  return {};
+}
+
+StartupStatus Robot::begin_loop() {
+  if (auto st = open_telemetry(); !st) return st;
   // The first pose and the approach to it at approach_speed_dps.
   trajectory_->sample(0.0, sample_);
   const double approach_radps = cfg_.loop.approach_speed_dps * kDegToRad;
@@ -115,6 +121,7 @@ StartupStatus Robot::begin_loop() {
       static_cast<std::int64_t>(std::ceil(approach_s_ / seconds(period))) + 1;
   gait_t0_ = approach_t0_ + approach_ticks * period;
   next_status_ = approach_t0_ + std::chrono::seconds(1);
+  last_batch_ = approach_t0_;
   phase_ = Phase::kApproach;
   loop_begun_ = true;
   spdlog::info("approach to the first pose: {:.2f} s at {:.0f} deg/s, then the gait at {:.0f} Hz",
@@ -298,6 +305,11 @@ bool Robot::tick() {
     if (extra_columns_ > 0)
       opt_.telemetry_extra.sample(std::span(row_.extra.data(), extra_columns_));
     telemetry_->append(row_);
+    if (tm.scheduled - last_batch_ >= kTelemetryBatch) {
+      telemetry_->flush_batch();
+      last_batch_ = tm.scheduled;
+    }
+    if (telemetry_->failed()) monitor_.on_telemetry_failed(last_t_s_);
   }
   ++status_ticks_;
   status_worst_late_ = std::max(status_worst_late_, tm.late);

@@ -1,5 +1,11 @@
 #include "telemetry.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cstring>
 
@@ -70,24 +76,44 @@ std::unique_ptr<TelemetryWriter> TelemetryWriter::open(
       return nullptr;
     }
   }
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) {
-    error = "telemetry: cannot open " + path + ": " + std::strerror(errno);
-    return nullptr;
+  int fd = STDOUT_FILENO;
+  const bool to_stdout = path == "-";
+  if (!to_stdout) {
+    // O_NONBLOCK: a FIFO without a reader must not hang the start-up (it is refused below).
+    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK, 0644);
+    if (fd < 0) {
+      error = "telemetry: cannot open " + path + ": " +
+              (errno == ELOOP ? std::string("a symbolic link (refused)") : std::strerror(errno));
+      return nullptr;
+    }
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      error = "telemetry: " + path + " is not a regular file (refused; '-' is stdout)";
+      ::close(fd);
+      return nullptr;
+    }
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0 || ::ftruncate(fd, 0) != 0) {
+      error = "telemetry: cannot truncate " + path + ": " + std::strerror(errno);
+      ::close(fd);
+      return nullptr;
+    }
   }
+  auto w = std::unique_ptr<TelemetryWriter>(new TelemetryWriter(
+      fd, !to_stdout, path, joints, static_cast<int>(extra_columns.size()), lossless));
   const std::string h = header(joints, extra_columns) + "\n";
-  if (std::fwrite(h.data(), 1, h.size(), f) != h.size()) {
-    error = "telemetry: cannot write " + path + ": " + std::strerror(errno);
-    std::fclose(f);
+  w->file_bytes_ = w->write_all(h.data(), h.size());
+  if (w->file_bytes_ != h.size()) {
+    error = "telemetry: cannot write " + path + ": " + std::strerror(w->write_errno());
     return nullptr;
   }
-  return std::unique_ptr<TelemetryWriter>(
-      new TelemetryWriter(f, path, joints, static_cast<int>(extra_columns.size()), lossless));
+  return w;
 }
 
-TelemetryWriter::TelemetryWriter(std::FILE* f, std::string path, int joints, int extra,
+TelemetryWriter::TelemetryWriter(int fd, bool owns_fd, std::string path, int joints, int extra,
                                  bool lossless)
-    : file_(f),
+    : fd_(fd),
+      owns_fd_(owns_fd),
       path_(std::move(path)),
       joints_(joints),
       extra_(extra),
@@ -99,6 +125,21 @@ TelemetryWriter::TelemetryWriter(std::FILE* f, std::string path, int joints, int
   }
   current_ = 0;
   writer_ = std::thread([this] { writer_main(); });
+}
+
+std::size_t TelemetryWriter::write_all(const char* data, std::size_t size) {
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd_, data + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      write_errno_.store(n < 0 ? errno : ENOSPC, std::memory_order_relaxed);
+      write_failed_.store(true, std::memory_order_relaxed);
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return done;
 }
 
 TelemetryWriter::~TelemetryWriter() {
@@ -113,6 +154,7 @@ bool TelemetryWriter::take_free_chunk(bool may_wait) {
   }
   current_ = free_ring_.pop();
   chunks_[static_cast<std::size_t>(current_)].used = 0;
+  chunks_[static_cast<std::size_t>(current_)].rows = 0;
   return true;
 }
 
@@ -165,7 +207,13 @@ void TelemetryWriter::append(const TelemetryRow& row) {
   }
   *p++ = '\n';
   c.used += static_cast<std::size_t>(p - begin);
+  ++c.rows;
   ++rows_;
+}
+
+void TelemetryWriter::flush_batch() {
+  if (closed_) return;
+  hand_over_current();
 }
 
 void TelemetryWriter::writer_main() {
@@ -174,26 +222,46 @@ void TelemetryWriter::writer_main() {
     const int idx = filled_ring_.pop();
     if (idx == kStopIndex) break;
     Chunk& c = chunks_[static_cast<std::size_t>(idx)];
-    if (std::fwrite(c.bytes.data(), 1, c.used, file_) != c.used) {
-      write_failed_.store(true, std::memory_order_relaxed);
+    // After a failure nothing more is written: the file ends at the last whole row it holds.
+    if (!failed()) {
+      const std::size_t n = write_all(c.bytes.data(), c.used);
+      if (n == c.used) {
+        rows_written_.fetch_add(c.rows, std::memory_order_relaxed);
+        file_bytes_ += n;
+      } else {
+        // A short write (a full disk, a size limit) may end inside a row: cut the file back to
+        // the last whole one.
+        const char* const begin = c.bytes.data();
+        std::size_t keep = n;
+        while (keep > 0 && begin[keep - 1] != '\n') --keep;
+        if (keep < n && owns_fd_) (void)::ftruncate(fd_, static_cast<off_t>(file_bytes_ + keep));
+        rows_written_.fetch_add(static_cast<std::int64_t>(std::count(begin, begin + keep, '\n')),
+                                std::memory_order_relaxed);
+        file_bytes_ += keep;
+      }
     }
     c.used = 0;
+    c.rows = 0;
     free_ring_.push(idx);
     free_sem_.release();
   }
 }
 
 bool TelemetryWriter::close() {
-  if (closed_) return !write_failed_.load();
+  if (closed_) return !failed();
   closed_ = true;
   hand_over_current();
   filled_ring_.push(kStopIndex);
   filled_sem_.release();
   if (writer_.joinable()) writer_.join();
-  if (std::fflush(file_) != 0) write_failed_ = true;
-  if (std::fclose(file_) != 0) write_failed_ = true;
-  file_ = nullptr;
-  return !write_failed_.load();
+  if (owns_fd_ && fd_ >= 0) {
+    if (::close(fd_) != 0 && !failed()) {
+      write_errno_.store(errno, std::memory_order_relaxed);
+      write_failed_.store(true, std::memory_order_relaxed);
+    }
+  }
+  fd_ = -1;
+  return !failed();
 }
 
 }  // namespace snake3::app

@@ -31,6 +31,9 @@ target_compile_definitions(test_faults_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_
 snake3_add_gtest(test_supervision_sim SOURCES test_supervision_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_supervision_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+snake3_add_gtest(test_outputs_sim SOURCES test_outputs_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+target_compile_definitions(test_outputs_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The runtime on the physics-backed virtual bus (issue 7; only with MuJoCo).
 if(TARGET snake3_physics_bus)
   snake3_add_gtest(test_physics_run SOURCES test_physics_run.cpp

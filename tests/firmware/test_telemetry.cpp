@@ -1,11 +1,17 @@
 // The telemetry CSV writer: header, row format, empty feedback fields, every row whole, and the
 // flush on close and on destruction.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "src/telemetry.hpp"
@@ -101,7 +107,7 @@ TEST(Telemetry, ManyChunksOfRowsAllArriveWholeAndInOrderOnDestruction) {
       r.goal_rad.fill(0.123456789 * i);
       w->append(r);
     }
-    EXPECT_EQ(w->rows_written(), kRows);
+    EXPECT_EQ(w->rows_appended(), kRows);
     EXPECT_EQ(w->rows_dropped(), 0);
   }  // destructor flushes
   const auto lines = lines_of(path);
@@ -124,6 +130,110 @@ TEST(Telemetry, AnUnwritablePathIsAnErrorNamingIt) {
   auto w = TelemetryWriter::open("/nonexistent-dir/x.csv", 8, true, err);
   EXPECT_FALSE(w);
   EXPECT_NE(err.find("/nonexistent-dir/x.csv"), std::string::npos);
+}
+
+TEST(Telemetry, ASymbolicLinkIsRefusedAndItsTargetLeftAlone) {
+  const auto target = temp_path("telemetry-target");
+  const auto link = temp_path("telemetry-link");
+  { std::ofstream(target) << "keep me\n"; }
+  std::filesystem::remove(link);
+  std::filesystem::create_symlink(target, link);
+  std::string err;
+  EXPECT_FALSE(TelemetryWriter::open(link, 8, true, err));
+  EXPECT_NE(err.find("symbolic link"), std::string::npos) << err;
+  EXPECT_EQ(lines_of(target), std::vector<std::string>{"keep me"});
+  std::filesystem::remove(link);
+  std::filesystem::remove(target);
+}
+
+TEST(Telemetry, ADirectoryADeviceAndAFifoAreRefusedWithoutHanging) {
+  const auto fifo = temp_path("telemetry-fifo");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& p : {std::filesystem::temp_directory_path().string(),
+                               std::string("/dev/null"), std::string("/dev/full"), fifo}) {
+    std::string err;
+    EXPECT_FALSE(TelemetryWriter::open(p, 8, true, err)) << p;
+    EXPECT_NE(err.find(p), std::string::npos) << err;
+  }
+  std::filesystem::remove(fifo);
+}
+
+TEST(Telemetry, TheFileIsCreatedWithMode0644) {
+  const auto path = temp_path("telemetry-mode");
+  std::filesystem::remove(path);
+  const mode_t old = ::umask(0);
+  std::string err;
+  auto w = TelemetryWriter::open(path, 1, true, err);
+  ::umask(old);
+  ASSERT_TRUE(w) << err;
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0644U);
+  w.reset();
+  std::filesystem::remove(path);
+}
+
+TEST(Telemetry, ABatchReachesTheFileWholeBeforeClose) {
+  const auto path = temp_path("telemetry-batch");
+  std::string err;
+  auto w = TelemetryWriter::open(path, 8, false, err);
+  ASSERT_TRUE(w) << err;
+  TelemetryRow r;
+  r.have_feedback.fill(true);
+  for (int i = 0; i < 7; ++i) {
+    r.t_s = i * 0.01;
+    w->append(r);
+  }
+  w->flush_batch();
+  // The writer thread writes it: wait (bounded) for the 7 rows, never a part of one.
+  for (int i = 0; i < 200 && w->rows_written() < 7; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(w->rows_written(), 7);
+  const auto lines = lines_of(path);
+  ASSERT_EQ(lines.size(), 8U);
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 8 * 5 + 2) << i;
+  }
+  w.reset();
+  std::filesystem::remove(path);
+}
+
+TEST(Telemetry, AFailedWriteIsLatchedAndOnlyWholeRowsReachTheFile) {
+  // A file size limit is a full disk for this process: write(2) fails with EFBIG.
+  const auto path = temp_path("telemetry-full");
+  std::string err;
+  auto w = TelemetryWriter::open(path, 8, true, err);
+  ASSERT_TRUE(w) << err;
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  auto* const old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = old;
+  small.rlim_cur = 20000;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  TelemetryRow r;
+  r.have_feedback.fill(true);
+  for (int i = 0; i < 2000; ++i) {
+    r.t_s = i * 0.01;
+    r.goal_rad.fill(0.123456789 * i);
+    w->append(r);
+    if (i % 10 == 9) w->flush_batch();
+  }
+  EXPECT_FALSE(w->close());
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_TRUE(w->failed());
+  EXPECT_EQ(w->write_errno(), EFBIG);
+  const auto lines = lines_of(path);
+  EXPECT_LT(w->rows_written(), 2000);
+  EXPECT_GT(w->rows_written(), 0);
+  // Every row counted is in the file, whole; nothing after the first failed write.
+  ASSERT_EQ(static_cast<std::int64_t>(lines.size()), w->rows_written() + 1);
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 8 * 5 + 2) << i;
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace
