@@ -148,7 +148,8 @@ void Robot::read_back_final_state() {
 
 int Robot::finish() {
   realtime_.reset();
-  signals_.reset();
+  // The stop handlers stay until the Robot goes: a signal during the policy, the telemetry
+  // flush or the summary is counted, never the default action's kill mid-way.
   bool fault = monitor_.tripped();
   if (fault) {
     summary_.fault = monitor_.fault();
@@ -191,7 +192,22 @@ int Robot::finish() {
     summary_.outcome = "fault";
     summary_.exit_code = kExitFault;
   } else if (stop_requested_) {
-    summary_.outcome = "stopped by signal, at rest";
+    const bool relax = cfg_.loop.on_fault == config::OnFault::kRelax;
+    switch (stop_kind_) {
+      case StopKind::kAtOnce:
+        summary_.outcome = fmt::format(
+            "stopped by a second signal during the stop ramp, not at rest: {} where it stopped "
+            "(final pose below, read back)",
+            relax ? "torque off" : "holding");
+        break;
+      case StopKind::kDuringApproach:
+        summary_.outcome = "stopped by signal during the approach, holding where it was";
+        break;
+      case StopKind::kRamp:
+      case StopKind::kNone:
+        summary_.outcome = "stopped by signal, at rest";
+        break;
+    }
     summary_.exit_code = kExitOk;
   } else {
     summary_.outcome = "finished";

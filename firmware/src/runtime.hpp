@@ -105,6 +105,9 @@ class Robot {
 
  private:
   enum class Phase { kApproach, kGait, kStopping, kDone, kFault };
+  // How a stop request ended the loop: the ramp to rest (one signal, or a stop by request),
+  // during the approach (held where it was), or at once (a second signal during the ramp).
+  enum class StopKind { kNone, kRamp, kDuringApproach, kAtOnce };
 
   void sample_goals(const TickTiming& timing);
   bool send_goals();
@@ -139,6 +142,7 @@ class Robot {
 
   Phase phase_ = Phase::kApproach;
   bool stop_requested_ = false;
+  StopKind stop_kind_ = StopKind::kNone;
   bool loop_begun_ = false;
   std::optional<StopSignalScope> signals_;  // our SIGINT/SIGTERM handlers, while in place
   int signals_seen_ = 0;

@@ -260,7 +260,12 @@ bool Robot::tick() {
     if (s != signals_seen_) {
       signals_seen_ = s;
       stop_requested_ = true;
-      if (s >= 2) phase_ = Phase::kDone;  // a second signal: stop where we are
+      if (s >= 2 && stop_kind_ != StopKind::kAtOnce) {
+        // A second signal: no more ramp, the policy at once where the robot is. A third one
+        // finds the loop over and changes nothing.
+        stop_kind_ = StopKind::kAtOnce;
+        phase_ = Phase::kDone;
+      }
     }
   }
   // `send`: this tick commands motion; `last_tick`: the loop ends after it.
@@ -268,6 +273,7 @@ bool Robot::tick() {
   bool last_tick = phase_ == Phase::kDone;
   if (stop_requested_ && phase_ == Phase::kApproach) {
     // Not moving with the gait yet: the approach is slow already; hold where it is.
+    if (stop_kind_ == StopKind::kNone) stop_kind_ = StopKind::kDuringApproach;
     phase_ = Phase::kDone;
     send = false;
     last_tick = true;
@@ -277,6 +283,7 @@ bool Robot::tick() {
       run_end_s_ = last_t_s_ + stop_ramp_s_;
     }
     phase_ = Phase::kStopping;
+    if (stop_kind_ == StopKind::kNone) stop_kind_ = StopKind::kRamp;
   }
   if ((phase_ == Phase::kGait || phase_ == Phase::kStopping) && last_t_s_ >= run_end_s_) {
     last_tick = true;  // this tick sends the rest pose

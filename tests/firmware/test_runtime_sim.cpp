@@ -17,6 +17,7 @@
 #include "snake3/hal/direction_pin.hpp"
 #include "src/connection.hpp"
 #include "src/physics_run.hpp"
+#include "src/run_summary.hpp"
 #include "src/signals.hpp"
 
 namespace snake3::app {
@@ -286,6 +287,53 @@ TEST_P(SignalStop, SigintBringsTheGaitToRestWithinOneSecondThenAppliesThePolicy)
     EXPECT_NEAR(s->reg(dxl::kGoalPosition.address), 512, 1) << "servo " << int{id};
     EXPECT_EQ(s->torque_on(), policy == "hold") << "servo " << int{id};
   }
+}
+
+TEST_P(SignalStop, ASecondSignalDuringTheRampAppliesThePolicyAtOnceAndAThirdChangesNothing) {
+  const std::string policy = GetParam();
+  sim::VirtualBus vb(chain_1_to_8());
+  hal::NoDirectionPin pin;
+  auto opt = sim_options(30.0);
+  opt.handle_signals = true;
+  Robot robot(vb.port(), vb.clock(), pin, fum_config({"loop.on_fault=" + policy}), opt);
+  ASSERT_TRUE(robot.open_and_check());
+  ASSERT_TRUE(robot.configure_servos());
+  ASSERT_TRUE(robot.plan_gait());
+  ASSERT_TRUE(robot.activate());
+  ASSERT_TRUE(robot.begin_loop());
+  while (robot.gait_time_s() < 4.0) ASSERT_TRUE(robot.tick());
+  std::raise(SIGINT);
+  // A quarter of the way down the ramp, mid-stride.
+  for (int i = 0; i < 25; ++i) ASSERT_TRUE(robot.tick());
+  std::raise(SIGTERM);
+  // The tick that sees it is the last: no more motion.
+  int ticks = 0;
+  while (robot.tick()) ++ticks;
+  EXPECT_EQ(ticks, 0);
+  std::raise(SIGINT);  // a third: counted, nothing else (the handler is still in place)
+  EXPECT_EQ(robot.finish(), 0);
+  const auto& s = robot.summary();
+  EXPECT_NE(s.outcome.find("stopped by a second signal during the stop ramp, not at rest"),
+            std::string::npos)
+      << s.outcome;
+  EXPECT_NE(s.outcome.find(policy == "hold" ? "holding" : "torque off"), std::string::npos);
+  EXPECT_EQ(s.outcome.find("at rest,"), std::string::npos);
+  // Where it stopped is what the servos read back: not the rest pose.
+  ASSERT_EQ(s.final_state.size(), 8U);
+  double farthest = 0;
+  for (const auto& f : s.final_state) {
+    ASSERT_TRUE(f.position_known && f.torque_known);
+    EXPECT_EQ(f.torque_on, policy == "hold") << "servo " << f.id;
+    const auto* servo = vb.servo(static_cast<std::uint8_t>(f.id));
+    EXPECT_EQ(servo->torque_on(), policy == "hold");
+    EXPECT_NEAR(f.pos_rad,
+                robot.joints()[static_cast<std::size_t>(f.id - 1)].units_to_rad(
+                    servo->reg(dxl::kPresentPosition.address)),
+                0.02);
+    farthest = std::max(farthest, std::fabs(f.pos_rad));
+  }
+  EXPECT_GT(farthest, 0.1);
+  EXPECT_NE(format_summary(s, robot.joints(), "t").find("final pose"), std::string::npos);
 }
 
 INSTANTIATE_TEST_SUITE_P(Policies, SignalStop, ::testing::Values("hold", "relax"));
