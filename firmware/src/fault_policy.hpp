@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
 #include "fault_monitor.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/dxl/joint_map.hpp"
 

@@ -24,13 +24,13 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
 #include "fault_monitor.hpp"
 #include "loop_scheduler.hpp"
 #include "realtime.hpp"
 #include "run_summary.hpp"
 #include "servo_setup.hpp"
 #include "signals.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/dxl/joint_map.hpp"
 #include "snake3/gait/params.hpp"

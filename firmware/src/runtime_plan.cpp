@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "config/gait_params.hpp"
 #include "exit_codes.hpp"
 #include "runtime.hpp"
+#include "snake3/config/gait_params.hpp"
 #include "snake3/gait/plan.hpp"
 
 namespace snake3::app {

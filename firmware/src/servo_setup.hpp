@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
+#include "snake3/config/config.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/dxl/joint_map.hpp"
 #include "snake3/hal/result.hpp"
