@@ -25,6 +25,17 @@ constexpr std::uint8_t kAlarmShutdownBits = 0x24;
 constexpr std::uint8_t kStatusReturnLevel = 1;
 constexpr std::size_t kMaxChain = 32;
 
+// A write of the same value to the same address is harmless to repeat: sent again (up to
+// `retries` times) when its confirmation is lost, so one lost reply never fails a start-up.
+dxl::BusResult write_idempotent(dxl::Bus& bus, std::uint8_t id, std::uint8_t address,
+                                std::span<const std::uint8_t> data, int retries) {
+  auto r = bus.write(id, address, data);
+  for (int i = 0; i < retries && !r && r.error() == BusError::kTimeout; ++i) {
+    r = bus.write(id, address, data);
+  }
+  return r;
+}
+
 StartupError startup_error(std::string message) {
   return StartupError{kExitStartup, std::move(message)};
 }
@@ -115,7 +126,7 @@ StartupStatus provision_servos(dxl::Bus& bus, const std::vector<JointMap>& joint
     bus.set_return_delay(id, dxl::return_delay_to_us(ee[at(dxl::kReturnDelayTime)]));
     // Torque off first: the e-manual allows EEPROM writes only with torque off.
     const std::array<std::uint8_t, 1> zero{0};
-    if (auto w = bus.write(id, dxl::kTorqueEnable.address, zero); !w) {
+    if (auto w = write_idempotent(bus, id, dxl::kTorqueEnable.address, zero, cfg.bus.retries); !w) {
       return fail(failure(j, "torque off", w.error()));
     }
     struct Want {
@@ -172,7 +183,7 @@ StartupStatus provision_servos(dxl::Bus& bus, const std::vector<JointMap>& joint
     }
     // RAM: Torque Limit from the same torque (it is reset to Max Torque at power-on anyway).
     std::array<std::uint8_t, 2> tl{dxl::lo_byte(torque_units), dxl::hi_byte(torque_units)};
-    if (auto w = bus.write(id, dxl::kTorqueLimit.address, tl); !w) {
+    if (auto w = write_idempotent(bus, id, dxl::kTorqueLimit.address, tl, cfg.bus.retries); !w) {
       return fail(failure(j, "writing Torque Limit", w.error()));
     }
     bus.set_goal_limits(id, j.min_units, j.max_units);
@@ -223,10 +234,29 @@ StartupStatus activate_servos(dxl::Bus& bus, const std::vector<JointMap>& joints
     on[j][0] = 1;
     entries[j] = dxl::SyncEntry{joints[j].id, std::span<const std::uint8_t>(on[j])};
   }
-  if (auto w = bus.sync_write(dxl::kTorqueEnable.address, 1,
-                              std::span<const dxl::SyncEntry>(entries.data(), n));
-      !w) {
-    return fail(startup_error(fmt::format("torque on: {}", dxl::to_string(w.error()))));
+  // SYNC_WRITE has no reply: read Torque Enable back and send it again while a servo missed it.
+  std::vector<int> off;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (auto w = bus.sync_write(dxl::kTorqueEnable.address, 1,
+                                std::span<const dxl::SyncEntry>(entries.data(), n));
+        !w) {
+      return fail(startup_error(fmt::format("torque on: {}", dxl::to_string(w.error()))));
+    }
+    off.clear();
+    for (std::size_t j = 0; j < n; ++j) {
+      std::array<std::uint8_t, 1> te{};
+      auto r = bus.read(joints[j].id, dxl::kTorqueEnable.address, te);
+      if (!r) {
+        return fail(startup_error(fmt::format("servo {}: reading back Torque Enable: {}",
+                                              joints[j].id, dxl::to_string(r.error()))));
+      }
+      if (te[0] == 0) off.push_back(joints[j].id);
+    }
+    if (off.empty()) break;
+  }
+  if (!off.empty()) {
+    return fail(startup_error(
+        fmt::format("torque on: servo {} still reads torque off", fmt::join(off, ", "))));
   }
   spdlog::info("torque on");
   return {};
