@@ -24,6 +24,12 @@ if(SNAKE3_WITH_PLOT)
   snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/command.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS integration ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
   target_compile_definitions(test_plan_cli PRIVATE SNAKE3_WITH_PLOT=1)
 endif()
+# The planner's report and plot tests include firmware/src headers.
+foreach(t test_plan_report test_plan_plot test_plan_cli)
+  if(TARGET ${t})
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+  endif()
+endforeach()
 # In-process integration: the runtime against sim::VirtualBus.
 snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
