@@ -74,11 +74,13 @@ class Robot {
   Robot(const Robot&) = delete;
   Robot& operator=(const Robot&) = delete;
 
+  // Opens the telemetry file (refused: exit 2, before the first byte on the bus), then the
+  // port, and pings every configured ID.
   StartupStatus open_and_check();
   StartupStatus configure_servos();
   StartupStatus plan_gait();
   StartupStatus activate();
-  // Opens telemetry, enters real time, starts the schedule.
+  // Works out the wire budget, enters real time, starts the schedule.
   StartupStatus begin_loop();
   // One tick. False once the loop is over (gait done, stopped at rest, or a fault).
   bool tick();
@@ -103,11 +105,17 @@ class Robot {
 
  private:
   enum class Phase { kApproach, kGait, kStopping, kDone, kFault };
+  // How a stop request ended the loop: the ramp to rest (one signal, or a stop by request),
+  // during the approach (held where it was), or at once (a second signal during the ramp).
+  enum class StopKind { kNone, kRamp, kDuringApproach, kAtOnce };
 
   void sample_goals(const TickTiming& timing);
   bool send_goals();
   void read_feedback(double t_s);
+  void check_torque(double t_s);
+  void read_back_final_state();
   void status_line_if_due();
+  StartupStatus open_telemetry();
   void install_signals();
   void apply_policy(bool fault);
   [[nodiscard]] std::string describe_fault() const;
@@ -134,6 +142,7 @@ class Robot {
 
   Phase phase_ = Phase::kApproach;
   bool stop_requested_ = false;
+  StopKind stop_kind_ = StopKind::kNone;
   bool loop_begun_ = false;
   std::optional<StopSignalScope> signals_;  // our SIGINT/SIGTERM handlers, while in place
   int signals_seen_ = 0;
@@ -157,10 +166,18 @@ class Robot {
   std::size_t extra_columns_ = 0;  // of opt_.telemetry_extra, when the telemetry is open
   int reads_per_tick_ = 0;
   int rr_next_ = 0;
+  int torque_reads_per_tick_ = 1;
+  int torque_rr_next_ = 0;
+  // Tracking supervision: what the servo's lag explains of |present - goal| this tick.
+  double tracking_lag_s_ = 0;
+  std::array<double, kMaxServos> track_allow_rad_{};
+  std::array<double, kMaxServos> approach_offset_rad_{};  // |present - start| at activation
+  std::array<double, kMaxServos> tracking_worst_rad_{};
 
   // Counters, reported outside the tick (status line, summary).
   RunSummary summary_{};
   hal::Nanos next_status_{0};
+  hal::Nanos last_batch_{0};  // when the last telemetry batch went to the writer
   std::int64_t status_ticks_ = 0;
   hal::Nanos status_worst_late_{0};
   double status_peak_load_nm_ = 0;

@@ -28,12 +28,6 @@ if(SNAKE3_WITH_PLOT)
   target_include_directories(test_plan_plot PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
   target_include_directories(test_plan_cli PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
 endif()
-# The planner's report and plot units include "src/..." from firmware/.
-foreach(t test_plan_report test_plan_plot test_plan_cli)
-  if(TARGET ${t})
-    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
-  endif()
-endforeach()
 # In-process integration: the runtime against sim::VirtualBus.
 snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
@@ -41,6 +35,12 @@ target_compile_definitions(test_runtime_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT
 snake3_add_gtest(test_faults_sim SOURCES test_faults_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_faults_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+snake3_add_gtest(test_supervision_sim SOURCES test_supervision_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+target_compile_definitions(test_supervision_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+snake3_add_gtest(test_outputs_sim SOURCES test_outputs_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+target_compile_definitions(test_outputs_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The runtime on the physics-backed virtual bus (issue 7; only with MuJoCo).
 if(TARGET snake3_physics_bus)
   snake3_add_gtest(test_physics_run SOURCES test_physics_run.cpp
@@ -53,6 +53,10 @@ target_compile_definitions(test_cli_pty PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOU
   SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>"
   SNAKE3_TEST_PHYSICS=$<TARGET_EXISTS:snake3_physics_bus>)
 add_dependencies(test_cli_pty snake3 dxl-sim)
+snake3_add_gtest(test_runtime_pty SOURCES test_runtime_pty.cpp LABELS integration TIMEOUT 120)
+target_compile_definitions(test_runtime_pty PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
+add_dependencies(test_runtime_pty snake3 dxl-sim)
 snake3_add_benchmark(bench_tick SOURCES bench_tick.cpp LIBS snake3_app snake3_hal_linux)
 if(TARGET bench_tick)
   target_include_directories(bench_tick PRIVATE ${PROJECT_SOURCE_DIR}/firmware)

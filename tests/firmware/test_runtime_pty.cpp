@@ -1,0 +1,215 @@
+// The runtime's contracts with the real binaries over a pty against dxl-sim: a servo that goes
+// limp or resets mid-gait stops the run (exit 3 within 0.5 s, naming it), and a SIGKILL leaves
+// a telemetry file of whole rows that reaches to within a batch (100 ms) of the kill.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+const std::string kSnake3 = SNAKE3_BIN;
+const std::string kDxlSim = DXL_SIM_BIN;
+const std::string kConfig = std::string(SNAKE3_SOURCE_DIR) + "/configs/fum-snake3.yaml";
+// A pty on a shared, loaded host wakes a reader milliseconds late at times.
+const std::string kPtyMargin = "bus.reply_margin_us=20000";
+const std::string kLatenessBudget = "loop.missed_deadline_budget=100000";
+
+std::string tmp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("snake3-rt-" + std::to_string(::getpid()) + "-" + name))
+      .string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A child process with stdout and stderr in files; killed on destruction if still running.
+struct Child {
+  pid_t pid = -1;
+  std::string out, err;
+  Child(const std::vector<std::string>& argv, const std::string& tag)
+      : out(tmp(tag + ".out")), err(tmp(tag + ".err")) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    EXPECT_EQ(posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  int wait(std::chrono::milliseconds timeout) {
+    const auto end = Clock::now() + timeout;
+    int status = 0;
+    while (Clock::now() < end) {
+      if (waitpid(pid, &status, WNOHANG) == pid) {
+        pid = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    pid = -1;
+    return -1;
+  }
+  [[nodiscard]] bool running() const { return pid > 0 && ::kill(pid, 0) == 0; }
+  ~Child() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+    std::filesystem::remove(out);
+    std::filesystem::remove(err);
+  }
+};
+
+// dxl-sim on a pty; `started` is taken when its first line (the pty path) is seen.
+struct DxlSim {
+  Child child;
+  std::string pty;
+  Clock::time_point started;
+  DxlSim(std::vector<std::string> flags, const std::string& tag) : child(with(flags), tag) {
+    for (int i = 0; i < 600 && pty.empty(); ++i) {
+      const auto s = slurp(child.out);
+      if (auto nl = s.find('\n'); nl != std::string::npos) pty = s.substr(0, nl);
+      if (pty.empty()) std::this_thread::sleep_for(5ms);
+    }
+    started = Clock::now();
+    EXPECT_FALSE(pty.empty()) << "dxl-sim gave no pty: " << slurp(child.err);
+  }
+  static std::vector<std::string> with(std::vector<std::string> flags) {
+    flags.insert(flags.begin(), kDxlSim);
+    return flags;
+  }
+  ~DxlSim() {
+    if (child.pid > 0) {
+      ::kill(child.pid, SIGINT);
+      (void)child.wait(3s);
+    }
+  }
+};
+
+// Polls the child's stderr for `text`; the time it was first seen, or nullopt at the timeout.
+std::optional<Clock::time_point> wait_for_log(const Child& c, const std::string& text,
+                                              std::chrono::milliseconds timeout) {
+  const auto end = Clock::now() + timeout;
+  while (Clock::now() < end) {
+    if (slurp(c.err).find(text) != std::string::npos) return Clock::now();
+    std::this_thread::sleep_for(2ms);
+  }
+  return std::nullopt;
+}
+
+double since(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+TEST(RuntimePty, ALimpAndAResetServoMidGaitAreExit3Within05sNamingTheServo) {
+  // Both cases at once, each on its own daemon: 8 s after the daemon started, servo 3 gets its
+  // torque turned off (as another program would) on one, servo 6 resets on the other.
+  constexpr double kAtS = 8.0;
+  DxlSim limp({"--ids", "1-8", "--wire-timing", "--torque-off-at", "3@8"}, "limp-sim");
+  DxlSim reset({"--ids", "1-8", "--wire-timing", "--brownout-at", "6@8"}, "reset-sim");
+  auto run = [](const std::string& pty, const std::string& tag) {
+    return std::make_unique<Child>(
+        std::vector<std::string>{kSnake3, "run", "--config", kConfig, "--port", pty, "--set",
+                                 kPtyMargin, "--set", kLatenessBudget, "--duration", "30",
+                                 "--no-rt"},
+        tag);
+  };
+  auto a = run(limp.pty, "limp");
+  auto b = run(reset.pty, "reset");
+  for (auto* c : {a.get(), b.get()}) {
+    ASSERT_TRUE(wait_for_log(*c, "approach to the first pose", 6s)) << slurp(c->err);
+  }
+  struct Case {
+    Child* c;
+    const DxlSim* sim;
+    int id;
+  };
+  for (const Case& k : {Case{a.get(), &limp, 3}, Case{b.get(), &reset, 6}}) {
+    const auto seen = wait_for_log(*k.c, "fault: ", 15s);
+    ASSERT_TRUE(seen) << slurp(k.c->err);
+    // From the injection (the daemon's clock starts no later than `started`) to the fault.
+    EXPECT_LE(since(k.sim->started, *seen) - kAtS, 0.5) << slurp(k.c->err);
+    EXPECT_EQ(k.c->wait(10s), 3) << slurp(k.c->err);
+    const auto err = slurp(k.c->err);
+    EXPECT_NE(err.find("fault: servo " + std::to_string(k.id) + " (joint " + std::to_string(k.id) +
+                       "): torque found off"),
+              std::string::npos)
+        << err;
+    const auto out = slurp(k.c->out);
+    EXPECT_NE(out.find("outcome         fault (exit 3)"), std::string::npos) << out;
+    EXPECT_NE(out.find("final state     read back: torque on servo"), std::string::npos) << out;
+    EXPECT_NE(out.find("off servo " + std::to_string(k.id)), std::string::npos) << out;
+  }
+}
+
+TEST(RuntimePty, ASigkillLeavesWholeRowsUpToWithinABatchOfTheKill) {
+  DxlSim sim({"--ids", "1-8", "--wire-timing"}, "kill-sim");
+  const auto csv = tmp("kill.csv");
+  Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
+           kLatenessBudget, "--duration", "30", "--no-rt", "--telemetry", csv},
+          "kill");
+  const auto begun = wait_for_log(c, "approach to the first pose: ", 6s);
+  ASSERT_TRUE(begun) << slurp(c.err);
+  // "approach to the first pose: A s at ...": the gait starts A s (and a tick) after the log.
+  const auto err = slurp(c.err);
+  const auto at = err.find("approach to the first pose: ") + 28;
+  const double approach_s = std::stod(err.substr(at));
+  constexpr double kKillAtGaitS = 2.9;
+  std::this_thread::sleep_until(
+      *begun + std::chrono::duration_cast<Clock::duration>(
+                   std::chrono::duration<double>(approach_s + 0.01 + kKillAtGaitS)));
+  ASSERT_TRUE(c.running()) << slurp(c.err);
+  ::kill(c.pid, SIGKILL);
+  EXPECT_EQ(c.wait(5s), 128 + SIGKILL);
+  const auto text = slurp(csv);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n') << "a torn last row";
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  const auto fields = std::count(line.begin(), line.end(), ',');
+  double last_t = -1e9;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), fields) << "row " << rows << ": " << line;
+    last_t = std::stod(line);
+    ++rows;
+  }
+  EXPECT_GT(rows, 100);
+  // At most one batch (100 ms) lost, plus the kill's own latency and the log's slack.
+  EXPECT_GE(last_t, kKillAtGaitS - 0.1 - 0.05) << rows << " rows";
+  EXPECT_LE(last_t, kKillAtGaitS + 0.05);
+  std::filesystem::remove(csv);
+}
+
+}  // namespace
