@@ -12,6 +12,7 @@
 #include "command.hpp"
 #include "config/config.hpp"
 #include "config/gait_params.hpp"
+#include "config/plan_advice.hpp"
 #include "exit_codes.hpp"
 #include "plan_report.hpp"
 #if SNAKE3_WITH_PLOT
@@ -24,9 +25,9 @@ namespace snake3::app {
 
 namespace {
 
-// 1 kHz by default: the planner integrates the head's motion (eqs. 47-48) step by step and
-// looks for peaks between the robot's 10 ms ticks; 1 kHz resolves the fastest joint motion the
-// limits allow (360 deg/s) to a fraction of a degree. --rate changes it.
+// The rate of the samples printed, written and plotted (1 kHz by default: the fastest joint
+// motion the limits allow, 360 deg/s, to a fraction of a degree). The verdict does not depend on
+// it: the planner's check samples at the rate the gait needs (gait/plan.hpp).
 constexpr double kDefaultRateHz = 1000.0;
 constexpr double kMaxRateHz = 100'000.0;
 
@@ -105,8 +106,12 @@ int run_plan(Args args) {
     plot_joints_given = true;
   }
 
-  const gait::PlanResult result =
-      gait::plan(inputs->robot, inputs->gait, inputs->contact, inputs->limits, rate_hz);
+  const auto planned = plan_for_report(*inputs, rate_hz);
+  if (!planned) {
+    std::fprintf(stderr, "snake3 plan: %s\n", planned.error().c_str());
+    return kExitUsage;
+  }
+  const gait::PlanResult& result = *planned;
   const PlanTable table = table_from_plan(result.plan);
 
   std::string verdict;
@@ -118,7 +123,7 @@ int run_plan(Args args) {
       "tipped\n",
       p.min_stability_margin_m(), p.tip_count());
   if (result.violation) {
-    verdict += "REFUSED: " + result.violation->describe();
+    verdict += "REFUSED: " + config::describe(*result.violation);
   } else {
     verdict += "limits: all respected";
   }
@@ -151,7 +156,7 @@ int run_plan(Args args) {
   }
 
   if (result.violation) {
-    std::fprintf(stderr, "snake3 plan: refused: %s\n", result.violation->describe().c_str());
+    std::fprintf(stderr, "snake3 plan: refused: %s\n", config::describe(*result.violation).c_str());
     return kExitRefused;
   }
   return kExitOk;

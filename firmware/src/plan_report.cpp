@@ -37,6 +37,20 @@ void PlanTable::resize(int joint_count, std::size_t sample_count) {
   }
 }
 
+Result<gait::PlanResult, std::string> plan_for_report(const config::GaitInputs& in,
+                                                      double rate_hz) {
+  const std::size_t n = gait::plan_samples(in.robot, in.gait, rate_hz);
+  if (n > kMaxPlanSamples) {
+    const double horizon = gait::plan_horizon_s(in.robot, in.gait);
+    return fail(fmt::format(
+        "{:g} s of gait at {:g} Hz is {} samples, more than the {} a plan stores: lower --rate "
+        "(at most {:.4g} Hz for this gait) or shorten gait.duration (`snake3 run` checks a gait "
+        "of any length without storing its samples)",
+        horizon, rate_hz, n, kMaxPlanSamples, static_cast<double>(kMaxPlanSamples - 1) / horizon));
+  }
+  return gait::plan(in.robot, in.gait, in.contact, in.limits, rate_hz);
+}
+
 PlanTable table_from_plan(const gait::Plan& plan) {
   PlanTable t;
   const std::size_t n = plan.size();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "config/gait_params.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/hal/result.hpp"
 
@@ -26,6 +27,16 @@ struct PlanTable {
   // Allocates every column for `joints` joints and `samples` samples (zeros).
   void resize(int joint_count, std::size_t sample_count);
 };
+
+// `snake3 plan` stores every sample twice (the planner's and the table's columns, about 640 bytes
+// a sample for 8 joints): at most this many, about 64 MB. `snake3 run` stores none.
+inline constexpr std::size_t kMaxPlanSamples = 100'000;
+
+// The samples and the verdict `snake3 plan` reports, at rate_hz over the gait's horizon
+// (gait::plan_horizon_s). An error naming the horizon, the rate and what to change when the
+// table would exceed kMaxPlanSamples.
+[[nodiscard]] Result<gait::PlanResult, std::string> plan_for_report(const config::GaitInputs& in,
+                                                                    double rate_hz);
 
 // The gait planner's samples as columns (a copy: the report and the plot work on columns).
 [[nodiscard]] PlanTable table_from_plan(const gait::Plan& plan);

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "config/gait_params.hpp"
+#include "config/plan_advice.hpp"
 #include "exit_codes.hpp"
 #include "realtime.hpp"
 #include "signals.hpp"
@@ -306,10 +307,10 @@ StartupStatus Robot::plan_gait() {
     // A joint-range refusal stands even without the plan check: those goals could never be
     // sent (the last-line check below refuses them).
     if (opt_.plan_check || p.violation->kind == gait::Violation::Kind::kJointRange) {
-      return fail(StartupError{4, p.violation->describe()});
+      return fail(StartupError{4, config::describe(*p.violation)});
     }
     spdlog::warn("--no-plan-check: the planner refuses this gait ({}); running it anyway",
-                 p.violation->describe());
+                 config::describe(*p.violation));
   }
   predicted_peak_nm_.assign(joints_.size(), 0.0);
   const auto& peaks = p.plan.peaks();

@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "config/plan_advice.hpp"
 #include "src/plan_report.hpp"
 
 namespace {
@@ -178,6 +180,101 @@ TEST(PlanTable, TheGaitPlanArrivesColumnByColumnAndPeaksAgreeWithThePlanners) {
     EXPECT_DOUBLE_EQ(mine[j].torque_nm, plan.peaks()[j].torque_nm) << j;
   }
   EXPECT_DOUBLE_EQ(snake3::app::com_travel(t).dx_m, plan.com_travel_x_m());
+}
+
+// The planner returns what to change as values; the config layer names the keys and writes the
+// message the user reads, word for word as before.
+TEST(PlanAdvice, NamesTheConfigurationKeys) {
+  using snake3::gait::Param;
+  using snake3::gait::Remedy;
+  using snake3::gait::Violation;
+  Violation v;
+  v.kind = Violation::Kind::kJointTorque;
+  v.joint = 4;
+  v.t_s = 3.2;
+  v.value = 1.71;
+  v.limit = 1.5;
+  v.remedies = {{Param::kAlpha, Remedy::Bound::kBelow, 0.41},
+                {Param::kWaveSpeed, Remedy::Bound::kBelow, 0.031}};
+  EXPECT_EQ(snake3::config::describe(v),
+            "joint 4 needs 1.71 N·m at t = 3.20 s > 1.50 N·m; reduce gait.alpha below 0.410 rad "
+            "or slow the wave (gait.wave_speed below 0.031 m/s)");
+  v.remedies = {{Param::kAlpha, Remedy::Bound::kBelow, 0.2}};
+  v.gravity_bound = true;
+  EXPECT_EQ(snake3::config::describe_remedies(v),
+            "reduce gait.alpha below 0.200 rad (slowing the wave does not help: the load is "
+            "mostly gravity)");
+  v.remedies.clear();
+  v.gravity_bound = false;
+  EXPECT_EQ(snake3::config::describe_remedies(v),
+            "no smaller gait.alpha or slower wave fixes it: raise limits.max_torque_nm or lighten "
+            "the links");
+  v.kind = Violation::Kind::kJointSpeed;
+  v.value = 4.0;
+  v.limit = 3.5;
+  v.remedies = {{Param::kAccel, Remedy::Bound::kBelow, 0.05},
+                {Param::kRamp, Remedy::Bound::kAbove, 2.5}};
+  EXPECT_EQ(snake3::config::describe(v),
+            "joint 4 turns at 229.2°/s at t = 3.20 s > 200.5°/s; slow the wave (gait.accel below "
+            "0.05 m/s^2) or lengthen gait.ramp above 2.500 s");
+  v.kind = Violation::Kind::kJointRange;
+  v.value = 0.7;
+  v.limit = 0.5;
+  v.remedies = {{Param::kAlpha, Remedy::Bound::kBelow, 0.3}};
+  EXPECT_EQ(snake3::config::describe(v),
+            "joint 4 bends 40.1° at t = 3.20 s > 28.6° (half of limits.joint_range_deg); reduce "
+            "gait.alpha below 0.300 rad");
+  v.kind = Violation::Kind::kStability;
+  v.joint = 0;
+  v.remedies = {{Param::kKn, Remedy::Bound::kTo, 2}};
+  EXPECT_EQ(snake3::config::describe(v),
+            "static stability lost at t = 3.20 s: the CoM left the span of its outermost "
+            "supports and the body tips; raise gait.kn to 2 (at least two supports under the "
+            "CoM, section 6.2)");
+  for (const Param p : {Param::kAlpha, Param::kKn, Param::kWaveSpeed, Param::kAccel, Param::kRamp,
+                        Param::kJointRange, Param::kMaxTorque}) {
+    EXPECT_TRUE(std::regex_match(std::string(snake3::config::config_key(p)),
+                                 std::regex(R"((gait|limits)\.[a-z_]+)")));
+  }
+}
+
+// A real refusal through the planner reads as the user always read it.
+TEST(PlanAdvice, TorqueRefusalOfThePlanner) {
+  const auto robot = snake3::gait::RobotParams::uniform_rods(9, 0.670 / 9, 1.4 / 9);
+  snake3::gait::GaitParams g;
+  g.alpha_rad = std::numbers::pi / 6;
+  g.duration_s = 12;
+  snake3::gait::Limits l;
+  l.max_torque_nm = 0.9;
+  snake3::gait::ContactParams c;
+  c.rule = snake3::gait::SupportRule::kMinimumNorm;
+  const auto r = snake3::gait::check(robot, g, c, l);
+  ASSERT_TRUE(r.violation.has_value());
+  const std::string msg = snake3::config::describe(*r.violation);
+  EXPECT_TRUE(std::regex_search(
+      msg, std::regex(R"(^joint [1-8] needs [0-9]+\.[0-9]{2} N·m at t = [0-9]+\.[0-9]{2} s > )"
+                      R"(0\.90 N·m; reduce gait\.alpha below 0\.[0-9]{3} rad)")))
+      << msg;
+}
+
+// `snake3 plan` stores its samples: a table beyond kMaxPlanSamples is refused with what to do,
+// before anything is allocated for it.
+TEST(PlanForReport, RefusesATableBeyondItsBound) {
+  snake3::config::GaitInputs in;
+  in.robot = snake3::gait::RobotParams::uniform_rods(9, 0.670 / 9, 1.4 / 9);
+  in.gait.duration_s = 3600;
+  const auto big = snake3::app::plan_for_report(in, 1000);
+  ASSERT_FALSE(big);
+  EXPECT_NE(big.error().find("3600 s of gait at 1000 Hz is 3600001 samples, more than the 100000"),
+            std::string::npos)
+      << big.error();
+  EXPECT_NE(big.error().find("lower --rate (at most 27.78 Hz"), std::string::npos) << big.error();
+  in.gait.duration_s = 1e6;
+  EXPECT_FALSE(snake3::app::plan_for_report(in, 1000));
+  in.gait.duration_s = 12;
+  const auto ok = snake3::app::plan_for_report(in, 1000);
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->plan.size(), 12001U);
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 // Cost of the gait library's hot paths (issue 4, "Benchmarks"): one sample (angles + derivatives
 // + inverse dynamics) for n = 9 (the robot) and n = 16 (Table 1), the trajectory alone, and
-// planning the whole 20 s Table 1 run at 1 kHz (20 001 samples, limits checked).
+// planning the whole 20 s Table 1 run at 1 kHz (20 001 samples, limits checked), and the bounded
+// check of the FUM gait against its run length (the same work for 20 s, 600 s and 3600 s).
 #include <benchmark/benchmark.h>
 
+#include <cstddef>
 #include <numbers>
 
 #include "gait_fixtures.hpp"
@@ -61,6 +63,20 @@ void BM_PlanTable1At1kHz(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlanTable1At1kHz)->Unit(benchmark::kMillisecond);
+
+void BM_CheckFumGait(benchmark::State& state) {
+  GaitParams g = testing::fum_gait();
+  g.duration_s = static_cast<double>(state.range(0));
+  const RobotParams r = testing::fum_robot();
+  std::size_t samples = 0;
+  for (auto _ : state) {
+    const Check c = check(r, g, ContactParams{}, Limits{});
+    samples = c.samples;
+    benchmark::DoNotOptimize(c.peaks.data());
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+}
+BENCHMARK(BM_CheckFumGait)->Arg(20)->Arg(600)->Arg(3600)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace snake3::gait

@@ -1,12 +1,12 @@
-// The planner: a whole gait sampled and checked against every limit. Each limit refuses a gait
-// just beyond it and accepts one just inside; a refusal names the joint, time, value, limit and
-// a fix found by bisection, and the fix, applied, passes.
+// The planner: a gait checked against every limit. Each limit refuses a gait just beyond it and
+// accepts one just inside; a refusal names the joint, time, value, limit and the parameter
+// changes (remedies) found by bisection, and each remedy, applied, passes. The message built
+// from them is the config layer's (tests/firmware/test_plan_report.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstddef>
 #include <numbers>
-#include <regex>
 
 #include "gait_fixtures.hpp"
 #include "snake3/gait/plan.hpp"
@@ -21,15 +21,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = 180 / kPi;
 constexpr double kRate = 100;
 
-double peak_of(const Plan& p, double JointPeak::*field) {
-  double m = 0;
-  for (const JointPeak& j : p.peaks()) m = std::max(m, j.*field);
-  return m;
-}
-
 TEST(Plan, AcceptsTheRobotsDefaultGaitAndReportsPeaks) {
   const PlanResult r = plan(fum_robot(), fum_gait(), ContactParams{}, Limits{}, kRate);
-  ASSERT_FALSE(r.violation.has_value()) << r.violation->describe();
+  ASSERT_FALSE(r.violation.has_value()) << static_cast<int>(r.violation->kind);
   const Plan& p = r.plan;
   EXPECT_EQ(p.size(), 1201u);
   EXPECT_EQ(p.joints(), 8);
@@ -66,8 +60,22 @@ struct Case {
   void (*set)(Limits&, double peak_si, double factor);
 };
 
+double peak_of(const Check& c, double JointPeak::*field) {
+  double m = 0;
+  for (const JointPeak& j : c.peaks) m = std::max(m, j.*field);
+  return m;
+}
+
+bool has_remedy(const Violation& v, Param p, Remedy::Bound b, double value) {
+  for (const Remedy& r : v.remedies) {
+    if (r.param == p && r.bound == b && r.value == value) return true;
+  }
+  return false;
+}
+
 TEST(Plan, EachLimitRefusesJustBeyondAndAcceptsJustInside) {
-  const Plan base = plan(fum_robot(), fum_gait(), ContactParams{}, Limits{}, kRate).plan;
+  const Check base = check(fum_robot(), fum_gait(), ContactParams{}, Limits{});
+  ASSERT_FALSE(base.violation.has_value());
   const Case cases[] = {
       {Violation::Kind::kJointRange, &JointPeak::angle_rad,
        [](Limits& l, double v, double f) { l.joint_range_deg = 2 * v * kDeg * f; }},
@@ -86,11 +94,16 @@ TEST(Plan, EachLimitRefusesJustBeyondAndAcceptsJustInside) {
     Limits inside, beyond;
     c.set(inside, v, 1.001);
     c.set(beyond, v, 0.999);
-    const PlanResult ok = plan(fum_robot(), fum_gait(), ContactParams{}, inside, kRate);
-    EXPECT_FALSE(ok.violation.has_value()) << ok.violation->describe();
-    const PlanResult no = plan(fum_robot(), fum_gait(), ContactParams{}, beyond, kRate);
+    const Check ok = check(fum_robot(), fum_gait(), ContactParams{}, inside);
+    EXPECT_FALSE(ok.violation.has_value()) << static_cast<int>(ok.violation->kind);
+    const Check no = check(fum_robot(), fum_gait(), ContactParams{}, beyond);
     ASSERT_TRUE(no.violation.has_value());
-    EXPECT_EQ(no.violation->kind, c.kind) << no.violation->describe();
+    EXPECT_EQ(no.violation->kind, c.kind);
+    // plan() gives check()'s verdict.
+    const PlanResult sampled = plan(fum_robot(), fum_gait(), ContactParams{}, beyond, kRate);
+    ASSERT_TRUE(sampled.violation.has_value());
+    EXPECT_EQ(sampled.violation->kind, c.kind);
+    EXPECT_EQ(sampled.violation->value, no.violation->value);
     EXPECT_GE(no.violation->joint, 1);
     EXPECT_LE(no.violation->joint, 8);
     EXPECT_GT(no.violation->value, no.violation->limit);
@@ -98,26 +111,31 @@ TEST(Plan, EachLimitRefusesJustBeyondAndAcceptsJustInside) {
   }
 }
 
-// The message of the issue: joint, value, time, limit, and the parameter that would fix it.
-TEST(Plan, TorqueRefusalMessageAndItsFixPasses) {
+// A torque refusal: joint, value, time, limit, and the parameter that would fix it.
+TEST(Plan, TorqueRefusalAndItsFixPasses) {
   Limits l;
   l.max_torque_nm = 0.9;
   GaitParams g = fum_gait();
   ContactParams c;
   c.rule = SupportRule::kMinimumNorm;
-  const PlanResult r = plan(fum_robot(), g, c, l, kRate);
+  const Check r = check(fum_robot(), g, c, l);
   ASSERT_TRUE(r.violation.has_value());
   const Violation& v = *r.violation;
-  const std::string msg = v.describe();
-  EXPECT_TRUE(std::regex_search(
-      msg, std::regex(R"(^joint [1-8] needs [0-9]+\.[0-9]{2} N·m at t = [0-9]+\.[0-9]{2} s > )"
-                      R"(0\.90 N·m; )")))
-      << msg;
-  ASSERT_GT(v.fix_alpha_rad, 0) << msg;
+  EXPECT_EQ(v.kind, Violation::Kind::kJointTorque);
+  EXPECT_GE(v.joint, 1);
+  EXPECT_LE(v.joint, 8);
+  EXPECT_EQ(v.limit, 0.9);
+  EXPECT_GT(v.value, 0.9);
+  EXPECT_GE(v.t_s, 0);
+  EXPECT_LE(v.t_s, g.duration_s);
+  ASSERT_GT(v.fix_alpha_rad, 0);
   EXPECT_LT(v.fix_alpha_rad, g.alpha_rad);
-  EXPECT_NE(msg.find("reduce gait.alpha below"), std::string::npos) << msg;
+  ASSERT_FALSE(v.remedies.empty());
+  EXPECT_EQ(v.remedies.front().param, Param::kAlpha);
+  EXPECT_EQ(v.remedies.front().bound, Remedy::Bound::kBelow);
+  EXPECT_EQ(v.remedies.front().value, v.fix_alpha_rad);
   g.alpha_rad = v.fix_alpha_rad;
-  EXPECT_FALSE(first_violation(fum_robot(), g, c, l, kRate).has_value());
+  EXPECT_FALSE(first_violation(fum_robot(), g, c, l).has_value());
 }
 
 TEST(Plan, SpeedRefusalSuggestsASlowerWaveThatPasses) {
@@ -126,20 +144,19 @@ TEST(Plan, SpeedRefusalSuggestsASlowerWaveThatPasses) {
   g.wave_speed_mps = 0.3;  // about 4.2 rad/s = 240 deg/s at the joints
   l.max_joint_speed_dps = 200;
   l.max_torque_nm = 10;
-  const PlanResult r = plan(fum_robot(), g, ContactParams{}, l, kRate);
+  const Check r = check(fum_robot(), g, ContactParams{}, l);
   ASSERT_TRUE(r.violation.has_value());
   const Violation& v = *r.violation;
   EXPECT_EQ(v.kind, Violation::Kind::kJointSpeed);
-  EXPECT_NE(v.describe().find("°/s"), std::string::npos);
-  EXPECT_EQ(v.fix_wave_key, "gait.wave_speed");
+  EXPECT_EQ(v.fix_wave_param, Param::kWaveSpeed);
   ASSERT_GT(v.fix_wave, 0);
   EXPECT_LT(v.fix_wave, 0.3);
-  EXPECT_NE(v.describe().find("gait.wave_speed below"), std::string::npos) << v.describe();
+  EXPECT_TRUE(has_remedy(v, Param::kWaveSpeed, Remedy::Bound::kBelow, v.fix_wave));
   // Joint speed scales with the wave speed: 0.3 * 200 / peak.
   g.wave_speed_mps = v.fix_wave;
-  EXPECT_FALSE(first_violation(fum_robot(), g, ContactParams{}, l, kRate).has_value());
+  EXPECT_FALSE(first_violation(fum_robot(), g, ContactParams{}, l).has_value());
   g.wave_speed_mps = v.fix_wave * 1.01;
-  EXPECT_TRUE(first_violation(fum_robot(), g, ContactParams{}, l, kRate).has_value());
+  EXPECT_TRUE(first_violation(fum_robot(), g, ContactParams{}, l).has_value());
 }
 
 // A joint-speed peak in the start ramp (driven by the envelope's rate) is fixed by a longer
@@ -151,23 +168,26 @@ TEST(Plan, RampSpeedRefusalSuggestsALongerRamp) {
   GaitParams g = fum_gait();
   g.wave_speed_mps = 0.02;  // cruise: about 16.6 deg/s, well inside
   g.ramp_s = 0.5;           // the ramp alone drives the joints faster than 38 deg/s
-  const PlanResult r = plan(fum_robot(), g, ContactParams{}, l, kRate);
+  const Check r = check(fum_robot(), g, ContactParams{}, l);
   ASSERT_TRUE(r.violation.has_value());
   EXPECT_EQ(r.violation->kind, Violation::Kind::kJointSpeed);
-  ASSERT_GT(r.violation->fix_ramp_s, 0.5) << r.violation->describe();
-  EXPECT_NE(r.violation->describe().find("lengthen gait.ramp above"), std::string::npos);
+  ASSERT_GT(r.violation->fix_ramp_s, 0.5);
+  EXPECT_TRUE(
+      has_remedy(*r.violation, Param::kRamp, Remedy::Bound::kAbove, r.violation->fix_ramp_s));
   g.ramp_s = r.violation->fix_ramp_s;
-  EXPECT_FALSE(first_violation(fum_robot(), g, ContactParams{}, l, kRate).has_value());
+  EXPECT_FALSE(first_violation(fum_robot(), g, ContactParams{}, l).has_value());
 }
 
 TEST(Plan, RangeRefusalFixIsAlphaOnly) {
   Limits l;
   l.joint_range_deg = 60;  // +-30 deg; the gait bends 38.6 deg
   l.max_torque_nm = 10;
-  const PlanResult r = plan(fum_robot(), fum_gait(), ContactParams{}, l, kRate);
+  const Check r = check(fum_robot(), fum_gait(), ContactParams{}, l);
   ASSERT_TRUE(r.violation.has_value());
   EXPECT_EQ(r.violation->kind, Violation::Kind::kJointRange);
   EXPECT_EQ(r.violation->fix_wave, 0);
+  ASSERT_EQ(r.violation->remedies.size(), 1U);
+  EXPECT_EQ(r.violation->remedies[0].param, Param::kAlpha);
   // phi_max = 2 alpha sin(K_n pi / n) A: the largest alpha is 30 deg / (2 sin(2 pi / 9)).
   const double exact = (30 / kDeg) / (2 * std::sin(2 * kPi / 9));
   EXPECT_NEAR(r.violation->fix_alpha_rad, exact, 2e-3);
@@ -189,7 +209,10 @@ TEST(Plan, StabilityRefusedForOneWave) {
   const PlanResult r = plan(r16, g, ContactParams{}, l, kRate);
   ASSERT_TRUE(r.violation.has_value());
   EXPECT_EQ(r.violation->kind, Violation::Kind::kStability);
-  EXPECT_NE(r.violation->describe().find("raise gait.kn to 2"), std::string::npos);
+  ASSERT_FALSE(r.violation->remedies.empty());
+  EXPECT_EQ(r.violation->remedies[0].param, Param::kKn);
+  EXPECT_EQ(r.violation->remedies[0].bound, Remedy::Bound::kTo);
+  EXPECT_EQ(r.violation->remedies[0].value, 2);
   EXPECT_GT(r.plan.tip_count(), 0);
   l.check_stability = false;
   EXPECT_FALSE(plan(r16, g, ContactParams{}, l, kRate).violation.has_value());

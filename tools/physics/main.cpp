@@ -21,6 +21,7 @@
 
 #include "config/config.hpp"
 #include "config/gait_params.hpp"
+#include "config/plan_advice.hpp"
 #include "drive.hpp"
 #include "plot.hpp"
 #include "snake3/gait/plan.hpp"
@@ -386,7 +387,7 @@ int cmd_fig7(const Options& o) {
     std::printf("%5d  %16.3f  %17.3f  %11.3f  %12.3f  %12.3f\n", j + 1, pp, pl, std::sqrt(sp / dn),
                 std::sqrt(sl / dn), std::sqrt(sd / dn));
   }
-  if (pr.violation) std::printf("planner: %s\n", pr.violation->describe().c_str());
+  if (pr.violation) std::printf("planner: %s\n", config::describe(*pr.violation).c_str());
   std::vector<Panel> panels;
   for (int j : {mid, 1, tr.joints}) {
     Series a = phy[static_cast<std::size_t>(j - 1)];
