@@ -201,8 +201,8 @@ int Robot::finish() {
 }
 
 int Robot::run() {
-  // SIGINT/SIGTERM are caught from the first step, not only once the loop runs: planning a long
-  // gait takes seconds on the ARM9 (minutes under qemu), and the default action would kill the
+  // SIGINT/SIGTERM are caught from the first step, not only once the loop runs: start-up
+  // takes a while on the ARM9 (longer under qemu), and the default action would kill the
   // process mid start-up, possibly between torque on and the loop. A stop before torque on ends
   // the start-up there (exit 0, the servos never powered); one after it is seen by the loop's
   // first tick, which brings the robot to rest as always.
@@ -221,11 +221,13 @@ int Robot::run() {
     spdlog::info("stop signal during start-up: torque was never enabled");
     return true;
   };
+  // Everything that needs no bus is decided before its first byte: the gait is planned (and
+  // refused) before any servo is written.
+  if (int rc = step(plan_gait())) return end_startup(rc);
+  if (stopped_before_torque()) return end_startup(kExitOk);
   if (int rc = step(open_and_check())) return end_startup(rc);
   if (stopped_before_torque()) return end_startup(kExitOk);
   if (int rc = step(configure_servos())) return end_startup(rc);
-  if (stopped_before_torque()) return end_startup(kExitOk);
-  if (int rc = step(plan_gait())) return end_startup(rc);
   if (stopped_before_torque()) return end_startup(kExitOk);
   if (int rc = step(activate())) return end_startup(rc);
   if (int rc = step(begin_loop())) {

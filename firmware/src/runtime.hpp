@@ -5,11 +5,12 @@
 // over a pty, and the in-process sim::VirtualBus on its SimClock (tests, --sim).
 //
 // Lifecycle (configure -> activate -> cyclic -> deactivate), one file a stage:
+//   plan_gait()         the run's options validated (exit 2), the planner's bounded check
+//                       with the configured limits (refused: exit 4), all before the bus
+//                       (runtime_plan.cpp)
 //   open_and_check()    ping every configured ID, check the model       (fails: exit 5)
 //   configure_servos()  EEPROM written only where it differs, verified  (fails: exit 5)
 //                       (servo_setup.cpp)
-//   plan_gait()         the planner with the configured limits          (refused: exit 4)
-//                       (runtime_plan.cpp)
 //   activate()          goals = present pose, torque on                 (fails: exit 5)
 //   begin_loop(); while (tick()) {}    approach to the first pose, then the gait
 //                       (runtime_loop.cpp)
@@ -66,6 +67,18 @@ struct RunOptions {
   bool plan_check = true;
 };
 
+// RunOptions::duration_s when no --duration was given (the configuration's run length).
+inline constexpr double kConfiguredDuration = -1;
+// The loop rates a run accepts (--rate, loop.rate_hz).
+inline constexpr double kMinRunRateHz = 1;
+inline constexpr double kMaxRunRateHz = 1000;
+
+// The run's options against the configuration, before anything touches the bus: the loop rate
+// in kMinRunRateHz..kMaxRunRateHz, --duration finite and > 0 (or kConfiguredDuration), the
+// continuous gait's ramps fitting twice in the run. The message (exit 2), or empty.
+[[nodiscard]] std::optional<std::string> validate_run(const config::Config& cfg,
+                                                      const RunOptions& opt);
+
 class Robot {
  public:
   Robot(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, config::Config cfg,
@@ -95,7 +108,6 @@ class Robot {
   [[nodiscard]] const std::vector<JointMap>& joints() const { return joints_; }
   [[nodiscard]] const FaultMonitor& monitor() const { return monitor_; }
   [[nodiscard]] const gait::Trajectory* trajectory() const { return trajectory_.get(); }
-  [[nodiscard]] const gait::Plan* plan() const { return plan_.get(); }
   // Gait time of the tick just run (s; negative during the approach).
   [[nodiscard]] double gait_time_s() const { return last_t_s_; }
   // Gait time at which the approach ended and the gait began, on the run's clock.
@@ -127,7 +139,6 @@ class Robot {
   int n_ = 0;
 
   std::unique_ptr<gait::Trajectory> trajectory_;
-  std::unique_ptr<gait::Plan> plan_;
   double run_end_s_ = 0;  // gait time at which the run is over (at rest)
   double stop_ramp_s_ = 1.0;
   std::vector<double> predicted_peak_nm_;

@@ -12,8 +12,11 @@
 #include <new>
 
 #include "../support/counting_new.hpp"
+#include "config/gait_params.hpp"
 #include "sim_fixture.hpp"
 #include "snake3/dxl/control_table.hpp"
+#include "snake3/gait/plan.hpp"
+#include "snake3/gait/trajectory.hpp"
 #include "snake3/hal/direction_pin.hpp"
 #include "src/connection.hpp"
 #include "src/physics_run.hpp"
@@ -98,8 +101,15 @@ TEST(RuntimeSim, TheGaitRunsAndTheTelemetryMatchesThePlan) {
   ASSERT_EQ(c.header.size(), 1U + 5U * 8U + 2U);
   EXPECT_EQ(c.header.back(), "late_us");
   ASSERT_EQ(static_cast<std::int64_t>(c.rows.size()), s.ticks);
-  const gait::Plan* plan = robot.plan();
-  ASSERT_NE(plan, nullptr);
+  // The goals against the gait sampled independently of the runtime: the same configuration,
+  // the same run length, on the loop's grid (tick k at k / rate_hz).
+  ASSERT_NE(robot.trajectory(), nullptr);
+  auto inputs = config::to_gait(fum_config());
+  ASSERT_TRUE(inputs);
+  inputs->gait.duration_s = 5.0;
+  const gait::Trajectory expected(inputs->robot, inputs->gait);
+  const double rate_hz = fum_config().loop.rate_hz;
+  gait::JointSample js;
   int compared = 0;
   double worst_track = 0;
   for (std::size_t r = 0; r < c.rows.size(); ++r) {
@@ -107,13 +117,14 @@ TEST(RuntimeSim, TheGaitRunsAndTheTelemetryMatchesThePlan) {
     ASSERT_EQ(row.size(), c.header.size()) << "row " << r << " is cut";
     const double t = std::stod(row[0]);
     if (t < 0) continue;
-    // Plan sample k is at k / rate_hz: the loop samples the same grid.
-    const auto k = static_cast<std::size_t>(std::lround(t * plan->rate_hz()));
-    if (k >= plan->size()) continue;
-    ASSERT_NEAR(plan->t(k), t, 1e-9);
+    const double tk = static_cast<double>(std::lround(t * rate_hz)) / rate_hz;
+    if (tk > 5.0) continue;
+    ASSERT_NEAR(tk, t, 1e-6);
+    expected.sample(tk, js);
     for (int j = 0; j < 8; ++j) {
       const double goal = std::stod(row[c.col("goal" + std::to_string(j + 1))]);
-      EXPECT_NEAR(goal, plan->phi(k, j), 1e-6) << "t " << t << " joint " << j + 1;
+      EXPECT_NEAR(goal, js.phi_rad[static_cast<std::size_t>(j)], 1e-6)
+          << "t " << t << " joint " << j + 1;
       const auto& pos = row[c.col("pos" + std::to_string(j + 1))];
       ASSERT_FALSE(pos.empty());
       // The servo follows one tick behind (its goal was sent this tick): within the tick's
@@ -127,10 +138,15 @@ TEST(RuntimeSim, TheGaitRunsAndTheTelemetryMatchesThePlan) {
   }
   EXPECT_GT(compared, 450);
   EXPECT_LT(worst_track, 0.05) << "rad between a servo and its previous goal";
-  // Peaks: commanded angle up to the plan's, loads measured.
+  // Peaks: commanded angle up to the planner's, loads measured.
+  const gait::Check planned =
+      gait::check(inputs->robot, inputs->gait, inputs->contact, inputs->limits);
+  ASSERT_EQ(planned.peaks.size(), 8U);
   for (int j = 0; j < 8; ++j) {
     EXPECT_NEAR(s.joints[static_cast<std::size_t>(j)].peak_goal_rad,
-                plan->peaks()[static_cast<std::size_t>(j)].angle_rad, 0.02);
+                planned.peaks[static_cast<std::size_t>(j)].angle_rad, 0.02);
+    EXPECT_DOUBLE_EQ(s.joints[static_cast<std::size_t>(j)].peak_predicted_torque_nm,
+                     planned.peaks[static_cast<std::size_t>(j)].torque_nm);
   }
   std::filesystem::remove(csv);
 }
