@@ -25,6 +25,9 @@ endif()
 snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_runtime_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+snake3_add_gtest(test_run_plan SOURCES test_run_plan.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration)
+target_compile_definitions(test_run_plan PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 snake3_add_gtest(test_faults_sim SOURCES test_faults_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_faults_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

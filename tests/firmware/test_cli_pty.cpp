@@ -233,8 +233,9 @@ TEST(CliPty, ALimitBreakingGaitIsExit4AndNoGoalIsEverSent) {
     EXPECT_EQ(r.code, 4) << r.err;
     EXPECT_NE(r.err.find("reduce gait.alpha"), std::string::npos) << r.err;
   }
+  // The gait is planned before the bus is touched: the refusal comes before the first byte.
   const auto text = slurp(log);
-  EXPECT_NE(text.find("PING"), std::string::npos) << "the log recorded the start-up";
+  EXPECT_EQ(text.find("PING"), std::string::npos) << text;
   EXPECT_EQ(text.find("SYNC_WRITE"), std::string::npos) << text;
   EXPECT_EQ(text.find("addr=30"), std::string::npos) << "a goal write reached the bus";
   std::filesystem::remove(log);
@@ -265,8 +266,8 @@ TEST(CliPty, SigintBringsTheGaitToRestAndExits0) {
   EXPECT_NE(slurp(c.out).find("stopped by signal"), std::string::npos) << slurp(c.out);
 }
 
-// A stop signal during start-up (here: while 200 s of gait are being planned, after the EEPROM
-// writes) ends the run there with exit 0, and torque is never enabled (no write of 1 to
+// A stop signal during start-up (here: once the gait is planned, while the servos are pinged and
+// configured) ends the run there with exit 0, and torque is never enabled (no write of 1 to
 // Torque Enable, address 24, reaches the bus).
 TEST(CliPty, SigintDuringStartUpExits0AndNeverEnablesTorque) {
   const auto log = tmp("sigint-startup.log");
@@ -275,7 +276,7 @@ TEST(CliPty, SigintDuringStartUpExits0AndNeverEnablesTorque) {
     Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
              kLatenessBudget, "--duration", "200", "--no-rt"},
             "snake3-sigint-startup");
-    ASSERT_TRUE(wait_for_log(c, "servos configured", 60s)) << slurp(c.err);
+    ASSERT_TRUE(wait_for_log(c, "gait planned", 60s)) << slurp(c.err);
     c.signal(SIGINT);
     EXPECT_EQ(c.wait(120s), 0) << slurp(c.err);
     EXPECT_NE(slurp(c.out).find("stopped by signal during start-up"), std::string::npos)
@@ -283,7 +284,6 @@ TEST(CliPty, SigintDuringStartUpExits0AndNeverEnablesTorque) {
     EXPECT_EQ(slurp(c.err).find("torque on"), std::string::npos) << slurp(c.err);
   }
   const auto text = slurp(log);
-  EXPECT_NE(text.find("PING"), std::string::npos) << "the log recorded the start-up";
   // Torque on is one SYNC_WRITE to address 24 (or a WRITE of 01 there): neither is in the log.
   EXPECT_EQ(text.find("addr=24 len="), std::string::npos) << text;
   EXPECT_EQ(text.find("addr=24 data=01"), std::string::npos) << text;

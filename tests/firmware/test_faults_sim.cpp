@@ -193,7 +193,7 @@ TEST(Faults, AWrongModelIsExit5) {
   cc.servos[3].registers.push_back({0, 18});  // an AX-18 at ID 4
   sim::VirtualBus vb(cc);
   hal::NoDirectionPin pin;
-  Robot robot(vb.port(), vb.clock(), pin, fum_config(), sim_options(1.0));
+  Robot robot(vb.port(), vb.clock(), pin, fum_config(), sim_options(5.0));
   EXPECT_EQ(robot.run(), 5);
 }
 
