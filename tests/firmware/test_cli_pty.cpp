@@ -272,7 +272,8 @@ TEST(CliPty, SigintBringsTheGaitToRestAndExits0) {
 TEST(CliPty, SigintDuringStartUpExits0AndNeverEnablesTorque) {
   const auto log = tmp("sigint-startup.log");
   {
-    DxlSim sim({"--ids", "1-8", "--log", log}, "sim-sigint-startup");
+    // Replies 8 ms late: the servos' start-up takes about a second, so the signal lands in it.
+    DxlSim sim({"--ids", "1-8", "--log", log, "--delay-us", "8000"}, "sim-sigint-startup");
     Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
              kLatenessBudget, "--duration", "200", "--no-rt"},
             "snake3-sigint-startup");
