@@ -1,4 +1,4 @@
-# gait/ validation (issue 4): one test file per unit, all label unit.
+# gait/ validation: one test file per unit, all label unit.
 snake3_add_gtest(test_gait_trajectory SOURCES test_trajectory.cpp LIBS snake3_gait LABELS unit)
 snake3_add_gtest(test_gait_model SOURCES test_model.cpp LIBS snake3_gait LABELS unit)
 if(CMAKE_CROSSCOMPILING AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

@@ -1,4 +1,4 @@
-// Cost of the gait library's hot paths (issue 4, "Benchmarks"): one sample (angles + derivatives
+// Cost of the gait library's hot paths: one sample (angles + derivatives
 // + inverse dynamics) for n = 9 (the robot) and n = 16 (Table 1), the trajectory alone, and
 // planning the whole 20 s Table 1 run at 1 kHz (20 001 samples, limits checked), and the bounded
 // check of the FUM gait against its run length (the same work for 20 s, 600 s and 3600 s).
