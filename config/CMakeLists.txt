@@ -6,7 +6,8 @@
 add_library(snake3_config STATIC
   src/bus_options.cpp
   src/config.cpp
-  src/gait_params.cpp)
+  src/gait_params.cpp
+  src/plan_advice.cpp)
 target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_config PUBLIC snake3_core snake3_dynamixel snake3_gait PRIVATE yaml-cpp)
 snake3_target_defaults(snake3_config)

@@ -32,6 +32,9 @@ endif()
 snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_runtime_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+snake3_add_gtest(test_run_plan SOURCES test_run_plan.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration)
+target_compile_definitions(test_run_plan PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 snake3_add_gtest(test_faults_sim SOURCES test_faults_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_faults_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -69,3 +72,9 @@ snake3_add_gtest(test_port_open SOURCES test_port_open.cpp LABELS integration TI
 target_compile_definitions(test_port_open PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
 add_dependencies(test_port_open snake3 dxl-sim)
+# Start-up time and memory of a run against its length (the planner's bounded check).
+snake3_add_benchmark(bench_startup SOURCES bench_startup.cpp LIBS snake3_app snake3_sim_bus)
+if(TARGET bench_startup)
+  target_include_directories(bench_startup PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+  target_compile_definitions(bench_startup PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

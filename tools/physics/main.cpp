@@ -34,6 +34,7 @@
 #include "plot.hpp"
 #include "snake3/config/config.hpp"
 #include "snake3/config/gait_params.hpp"
+#include "snake3/config/plan_advice.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/physics/from_config.hpp"
 
@@ -441,7 +442,7 @@ int cmd_fig7(const Options& o) {
     std::printf("%5d  %16.3f  %17.3f  %11.3f  %12.3f  %12.3f\n", j + 1, pp, pl, std::sqrt(sp / dn),
                 std::sqrt(sl / dn), std::sqrt(sd / dn));
   }
-  if (pr.violation) std::printf("planner: %s\n", pr.violation->describe().c_str());
+  if (pr.violation) std::printf("planner: %s\n", config::describe(*pr.violation).c_str());
   std::vector<Panel> panels;
   for (int j : {mid, 1, tr.joints}) {
     Series a = phy[static_cast<std::size_t>(j - 1)];
