@@ -2,8 +2,8 @@
 #
 #   snake3_config  - the YAML configuration (firmware/config/), parsed into gait/ and runtime
 #                    parameters with errors naming key and line.
-#   snake3_app     - subcommands and runtime (firmware/src/), each cmd_<name>.cpp registers
-#                    itself with SNAKE3_COMMAND.
+#   snake3_app     - subcommands and runtime (firmware/src/): the command line on CLI11, each
+#                    cmd_<name>.cpp one subcommand (its add_<name>, listed in command.cpp).
 #   snake3         - build/bin/snake3 (main.cpp).
 file(GLOB SNAKE3_CONFIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp)
 if(SNAKE3_CONFIG_SOURCES)
@@ -27,8 +27,12 @@ if(SNAKE3_PLOT_SOURCES AND SNAKE3_WITH_PLOT)
   snake3_target_defaults(snake3_plot)
 endif()
 
-# Command sources are compiled straight into the executable (an OBJECT library) so that the
-# self-registering commands are never dropped by the linker.
+# CLI11 (Debian libcli11-dev) is header only: the same parser on the host and on the board.
+if(NOT TARGET CLI11::CLI11)
+  find_package(CLI11 REQUIRED CONFIG GLOBAL)  # GLOBAL: tests/ links it too
+endif()
+
+# The application's sources, compiled straight into the executable (an OBJECT library).
 file(GLOB SNAKE3_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(NOT SNAKE3_WITH_PLOT)
   # No cairo (the cross build): `snake3 plan --plot` answers that this build has no plots.
@@ -36,7 +40,7 @@ if(NOT SNAKE3_WITH_PLOT)
 endif()
 add_library(snake3_app OBJECT ${SNAKE3_APP_SOURCES})
 target_include_directories(snake3_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(snake3_app PUBLIC spdlog::spdlog fmt::fmt Threads::Threads)
+target_link_libraries(snake3_app PUBLIC CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)
 foreach(dep snake3_config snake3_plot snake3_dynamixel snake3_hal_linux snake3_gait snake3_sim_bus
             snake3_physics_bus snake3_physics_config)
   if(TARGET ${dep})

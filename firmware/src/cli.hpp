@@ -1,62 +1,40 @@
 #pragma once
-// A small, strict flag parser shared by the subcommands: `--name value`, `--name=value`,
-// boolean `--name`, repeatable flags (`--set k=v --set k2=v2`). Unknown flags and missing
-// values are usage errors (exit 2) with a message naming the flag.
-#include <cstdint>
-#include <map>
+// The command line of build/bin/snake3, on CLI11: one subcommand per cmd_<name>.cpp, each added
+// by its own `add_<name>(CLI::App&)` (listed in command.cpp), `--help` at the top and per
+// subcommand, and one exit code (2) for every usage error, with CLI11's message naming the flag.
+#include <CLI/CLI.hpp>
+#include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "command.hpp"
-
 namespace snake3::app {
 
-struct FlagSpec {
-  std::string_view name;  // without the leading "--", e.g. "port"
-  bool takes_value = true;
-  bool repeatable = false;
-  std::string_view help;  // e.g. "PATH  serial device"
-};
+// What a parsed subcommand does; returns an ExitCode (exit_codes.hpp).
+using Action = std::function<int()>;
+// Adds one subcommand to `parent`, binding its flags to state the returned Action reads.
+using AddCommand = Action (*)(CLI::App& parent);
 
-class ParsedFlags {
- public:
-  [[nodiscard]] bool has(std::string_view name) const;
-  [[nodiscard]] std::optional<std::string> get(std::string_view name) const;  // last value
-  [[nodiscard]] std::vector<std::string> all(std::string_view name) const;
-  [[nodiscard]] const std::vector<std::string>& positional() const { return positional_; }
+// A subcommand whose help starts "usage: snake3 NAME SYNOPSIS", then the flags, then `footer`.
+CLI::App& add_subcommand(CLI::App& parent, const std::string& name, const std::string& summary,
+                         const std::string& synopsis, const std::string& footer = "");
 
-  void add(std::string_view name, std::string value) {
-    values_[std::string(name)].push_back(std::move(value));
-  }
-  void add_positional(std::string v) { positional_.push_back(std::move(v)); }
-
- private:
-  std::map<std::string, std::vector<std::string>, std::less<>> values_;
-  std::vector<std::string> positional_;
-};
-
-struct ParseOutcome {
-  ParsedFlags flags;
-  bool help = false;  // --help / -h was given
-  std::string error;  // non-empty: a usage error, already phrased for the user
-};
-
-// Parses `args` against `specs`. `--help`/`-h` is always accepted.
-[[nodiscard]] ParseOutcome parse_flags(Args args, const std::vector<FlagSpec>& specs,
-                                       bool allow_positional = false);
-
-// Formats "usage: snake3 <cmd> <synopsis>\n\n<flag help lines>".
-[[nodiscard]] std::string usage_text(std::string_view cmd, std::string_view synopsis,
-                                     const std::vector<FlagSpec>& specs);
-
-// Number parsing with a message naming the flag on failure.
-[[nodiscard]] std::optional<double> parse_double(std::string_view s);
-[[nodiscard]] std::optional<std::int64_t> parse_int(std::string_view s);
+// Parses `args` (argv without the program name) against the subcommands `commands` add and runs
+// the one given. Global flags: --version, --help/-h, -v/--verbose (debug log), -q/--quiet
+// (warnings and errors only), also accepted after the subcommand's name. A usage error prints
+// "snake3 [CMD]: MESSAGE (see snake3 [CMD] --help)" on stderr and returns 2; help returns 0.
+int run_cli(const std::vector<std::string>& args, std::span<const AddCommand> commands,
+            std::string_view version);
 
 // "1-8", "1,3,5-7" -> sorted, unique IDs; empty optional on a malformed list or an ID outside
 // [lo, hi].
 [[nodiscard]] std::optional<std::vector<int>> parse_id_list(std::string_view s, int lo, int hi);
+
+// Validators with messages for the user: a list of IDs in [lo, hi] (as parse_id_list), and a
+// finite number > 0.
+[[nodiscard]] CLI::Validator id_list(int lo, int hi);
+[[nodiscard]] CLI::Validator positive_number();
 
 }  // namespace snake3::app

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <regex>
 #include <sstream>
 
@@ -38,28 +39,14 @@ bool rewrite_offsets(std::string& text, const std::vector<config::ServoConfig>& 
   return true;
 }
 
-int run_calibrate(Args args) {
-  auto specs = connection_flags();
-  specs.push_back({"yes", false, false, "do not wait for Enter (the robot is already straight)"});
-  specs.push_back({"write", false, false, "write the offsets into the --config file"});
-  auto parsed = parse_flags(args, specs);
-  if (parsed.help) {
-    std::printf("%s", usage_text("calibrate",
-                                 "--config FILE (--sim | --port PATH) [--yes] "
-                                 "[--write]",
-                                 specs)
-                          .c_str());
-    std::printf(
-        "\nRelaxes all servos; lay the robot straight on a flat floor and press Enter. "
-        "The present\npositions become each joint's offset (printed as YAML, or written "
-        "with --write).\n");
-    return kExitOk;
-  }
-  if (!parsed.error.empty()) {
-    std::fprintf(stderr, "snake3 calibrate: %s\n", parsed.error.c_str());
-    return kExitUsage;
-  }
-  const auto& f = parsed.flags;
+struct CalibrateFlags {
+  ConnectionFlags conn;
+  bool yes = false;
+  bool write = false;
+};
+
+int run_calibrate(const CalibrateFlags& flags) {
+  const auto& f = flags.conn;
   auto cfg = load_config_from_flags(f);
   if (!cfg) return kExitUsage;
   int code = kExitUsage;
@@ -69,7 +56,7 @@ int run_calibrate(Args args) {
   const std::array<std::uint8_t, 1> zero{0};
   for (int i = 0; i < 2; ++i) (void)bus->write(dxl::kBroadcastId, dxl::kTorqueEnable.address, zero);
   spdlog::info("all servos relaxed");
-  if (!f.has("yes")) {
+  if (!flags.yes) {
     std::fprintf(stderr, "Lay the robot straight on a flat floor, then press Enter... ");
     std::string line;
     std::getline(std::cin, line);
@@ -101,8 +88,8 @@ int run_calibrate(Args args) {
     yaml += fmt::format("  - {{id: {}, offset: {}, direction: {}}}\n", s.id, s.offset, s.direction);
   }
   std::fputs(yaml.c_str(), stdout);
-  if (f.has("write")) {
-    const auto path = *f.get("config");
+  if (flags.write) {
+    const auto& path = f.config;
     std::ifstream in(path);
     std::stringstream ss;
     ss << in.rdbuf();
@@ -125,7 +112,18 @@ int run_calibrate(Args args) {
 }
 
 }  // namespace
-}  // namespace snake3::app
 
-SNAKE3_COMMAND(calibrate, "take the straight pose as each joint's offset",
-               snake3::app::run_calibrate)
+Action add_calibrate(CLI::App& parent) {
+  auto& cmd = add_subcommand(
+      parent, "calibrate", "take the straight pose as each joint's offset",
+      "--config FILE (--sim | --port PATH) [--yes] [--write]",
+      "Relaxes all servos; lay the robot straight on a flat floor and press Enter. The present\n"
+      "positions become each joint's offset (printed as YAML, or written with --write).");
+  auto f = std::make_shared<CalibrateFlags>();
+  add_connection_flags(cmd, f->conn);
+  cmd.add_flag("--yes", f->yes, "do not wait for Enter (the robot is already straight)");
+  cmd.add_flag("--write", f->write, "write the offsets into the --config file");
+  return [f] { return run_calibrate(*f); };
+}
+
+}  // namespace snake3::app

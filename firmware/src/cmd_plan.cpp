@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,50 +31,26 @@ namespace {
 constexpr double kDefaultRateHz = 1000.0;
 constexpr double kMaxRateHz = 100'000.0;
 
-const std::vector<FlagSpec>& flag_specs() {
-  static const std::vector<FlagSpec> specs{
-      {"config", true, false, "FILE  robot configuration (YAML), e.g. configs/fum-snake3.yaml"},
-      {"set", true, true, "KEY=VALUE  override a configuration key (repeatable)"},
-      {"rate", true, false, "HZ  sampling rate of the plan (default 1000)"},
-      {"csv", true, false, "FILE  write every sample as CSV (SI units)"},
-      {"plot", true, false, "FILE.png  draw joint torques and angles over time"},
-      {"plot-joints", true, false,
-       "LIST  joints to plot, our numbering, e.g. 6,8,12 (default: Table 1 -> 6,8,12, else "
-       "the largest torque peak and its neighbours)"},
-  };
-  return specs;
-}
+constexpr const char* kSynopsis =
+    "--config FILE [--set key=value ...] [--rate HZ] [--csv FILE] [--plot FILE.png]";
+
+struct PlanFlags {
+  std::string config;
+  std::vector<std::string> sets;
+  double rate_hz = kDefaultRateHz;
+  std::string csv;
+  std::string plot;
+  std::string plot_joints;
+};
 
 int usage_error(const std::string& message) {
-  std::fprintf(stderr, "snake3 plan: %s\n\n%s", message.c_str(),
-               usage_text("plan",
-                          "--config FILE [--set key=value ...] [--rate HZ] [--csv FILE] "
-                          "[--plot FILE.png]",
-                          flag_specs())
-                   .c_str());
+  std::fprintf(stderr, "snake3 plan: %s (see snake3 plan --help)\n", message.c_str());
   return kExitUsage;
 }
 
-int run_plan(Args args) {
-  const auto parsed = parse_flags(args, flag_specs());
-  if (parsed.help) {
-    std::printf("%s", usage_text("plan",
-                                 "--config FILE [--set key=value ...] [--rate HZ] [--csv FILE] "
-                                 "[--plot FILE.png]",
-                                 flag_specs())
-                          .c_str());
-    std::printf(
-        "\nexit: 0 every limit holds, 4 a limit is broken (message on stderr), 2 usage or "
-        "configuration error\n");
-    return kExitOk;
-  }
-  if (!parsed.error.empty()) return usage_error(parsed.error);
-  const auto& flags = parsed.flags;
-  const auto path = flags.get("config");
-  if (!path) return usage_error("--config FILE is required");
-
-  const auto sets = flags.all("set");
-  const auto cfg = config::load_config(*path, sets);
+int run_plan(const PlanFlags& flags) {
+  if (flags.config.empty()) return usage_error("--config FILE is required");
+  const auto cfg = config::load_config(flags.config, flags.sets);
   if (!cfg) {
     std::fprintf(stderr, "snake3 plan: %s\n", cfg.error().describe().c_str());
     return kExitUsage;
@@ -84,22 +61,15 @@ int run_plan(Args args) {
     return kExitUsage;
   }
 
-  double rate_hz = kDefaultRateHz;
-  if (const auto r = flags.get("rate")) {
-    const auto v = parse_double(*r);
-    if (!v || !(*v > 0.0) || *v > kMaxRateHz) {
-      return usage_error("--rate must be a number of Hz in (0, 100000], got '" + *r + "'");
-    }
-    rate_hz = *v;
-  }
+  const double rate_hz = flags.rate_hz;
   const int joints = cfg->robot.links - 1;
   std::vector<int> plot_joints;
   bool plot_joints_given = false;
-  if (const auto list = flags.get("plot-joints")) {
-    const auto ids = parse_id_list(*list, 1, joints);
+  if (!flags.plot_joints.empty()) {
+    const auto ids = parse_id_list(flags.plot_joints, 1, joints);
     if (!ids) {
       return usage_error("--plot-joints must list joints 1.." + std::to_string(joints) +
-                         " (our numbering), got '" + *list + "'");
+                         " (our numbering), got '" + flags.plot_joints + "'");
     }
     for (int id : *ids) plot_joints.push_back(id - 1);
     plot_joints_given = true;
@@ -126,14 +96,14 @@ int run_plan(Args args) {
   std::fflush(stdout);
 
   // The files are written even for a refused gait: they show where and why it breaks.
-  if (const auto csv = flags.get("csv")) {
+  if (const auto* csv = flags.csv.empty() ? nullptr : &flags.csv) {
     if (const auto w = write_csv(table, *csv); !w) {
       std::fprintf(stderr, "snake3 plan: %s\n", w.error().c_str());
       return kExitUsage;
     }
     std::printf("csv: %s (%zu rows)\n", csv->c_str(), table.samples());
   }
-  if (const auto png = flags.get("plot")) {
+  if (const auto* png = flags.plot.empty() ? nullptr : &flags.plot) {
 #if SNAKE3_WITH_PLOT
     if (!plot_joints_given) plot_joints = default_plot_joints(table, *cfg);
     if (const auto w = plot::write_png(plan_figure(table, *cfg, plot_joints), *png); !w) {
@@ -159,7 +129,29 @@ int run_plan(Args args) {
 
 }  // namespace
 
-}  // namespace snake3::app
+Action add_plan(CLI::App& parent) {
+  auto& cmd = add_subcommand(
+      parent, "plan", "plan a gait from a configuration, check the limits, write CSV and a plot",
+      kSynopsis,
+      "exit: 0 every limit holds, 4 a limit is broken (message on stderr), 2 usage or "
+      "configuration error");
+  auto f = std::make_shared<PlanFlags>();
+  cmd.add_option("--config", f->config, "robot configuration (YAML), e.g. configs/fum-snake3.yaml")
+      ->type_name("FILE");
+  cmd.add_option("--set", f->sets, "override a configuration key (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  cmd.add_option("--rate", f->rate_hz, "sampling rate of the plan (default 1000)")
+      ->type_name("HZ")
+      ->check(positive_number() & CLI::Range(0.0, kMaxRateHz).description(""));
+  cmd.add_option("--csv", f->csv, "write every sample as CSV (SI units)")->type_name("FILE");
+  cmd.add_option("--plot", f->plot, "draw joint torques and angles over time")
+      ->type_name("FILE.png");
+  cmd.add_option("--plot-joints", f->plot_joints,
+                 "joints to plot, our numbering, e.g. 6,8,12 (default: Table 1 -> 6,8,12, else "
+                 "the largest torque peak and its neighbours)")
+      ->type_name("LIST");
+  return [f] { return run_plan(*f); };
+}
 
-SNAKE3_COMMAND(plan, "plan a gait from a configuration, check the limits, write CSV and a plot",
-               snake3::app::run_plan)
+}  // namespace snake3::app

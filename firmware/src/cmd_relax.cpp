@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <memory>
 
 #include "cli.hpp"
 #include "command.hpp"
@@ -14,26 +15,11 @@
 namespace snake3::app {
 namespace {
 
-int run_relax(Args args) {
-  const auto specs = connection_flags();
-  auto parsed = parse_flags(args, specs);
-  if (parsed.help) {
-    std::printf(
-        "%s",
-        usage_text("relax", "(--sim | --port PATH [--baud BPS]) [--config FILE]", specs).c_str());
-    std::printf(
-        "\nTorque off on every servo on the bus (broadcast). With --config, each "
-        "configured servo is\nread back and listed.\n");
-    return kExitOk;
-  }
-  if (!parsed.error.empty()) {
-    std::fprintf(stderr, "snake3 relax: %s\n", parsed.error.c_str());
-    return kExitUsage;
-  }
-  auto cfg = load_config_from_flags(parsed.flags, /*config_optional=*/true);
+int run_relax(const ConnectionFlags& f) {
+  auto cfg = load_config_from_flags(f, /*config_optional=*/true);
   if (!cfg) return kExitUsage;
   int code = kExitUsage;
-  auto conn = Connection::open_from_flags("relax", parsed.flags, *cfg, code);
+  auto conn = Connection::open_from_flags("relax", f, *cfg, code);
   if (!conn) return code;
   auto bus = conn->make_bus(*cfg);
   const std::array<std::uint8_t, 1> zero{0};
@@ -63,6 +49,16 @@ int run_relax(Args args) {
 }
 
 }  // namespace
-}  // namespace snake3::app
 
-SNAKE3_COMMAND(relax, "torque off on every servo", snake3::app::run_relax)
+Action add_relax(CLI::App& parent) {
+  auto& cmd =
+      add_subcommand(parent, "relax", "torque off on every servo",
+                     "(--sim | --port PATH [--baud BPS]) [--config FILE]",
+                     "Torque off on every servo on the bus (broadcast). With --config, each "
+                     "configured servo is\nread back and listed.");
+  auto f = std::make_shared<ConnectionFlags>();
+  add_connection_flags(cmd, *f);
+  return [f] { return run_relax(*f); };
+}
+
+}  // namespace snake3::app

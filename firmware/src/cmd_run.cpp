@@ -1,8 +1,9 @@
-// snake3 run: the gait on the robot (issue 5). Start-up, the fixed-rate loop, faults, summary.
+// snake3 run: the gait on the robot. Start-up, the fixed-rate loop, faults, summary.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <memory>
 
 #include "cli.hpp"
 #include "command.hpp"
@@ -19,63 +20,31 @@ namespace {
 // is bounded (the README's main command must finish in well under a minute of wall time).
 constexpr double kDefaultSimDurationS = 20.0;
 
-const char* kSynopsis =
+constexpr const char* kSynopsis =
     "--config FILE [--set key=value ...] (--sim | --port PATH [--baud BPS]) [--duration S] "
     "[--rate HZ] [--telemetry FILE.csv] [--on-fault hold|relax] [--no-plan-check]";
 
-std::vector<FlagSpec> run_flags() {
-  auto v = connection_flags();
-  v.push_back({"duration", true, false, "S  run length in s of gait (default: gait.duration)"});
-  v.push_back({"rate", true, false, "HZ  loop rate (default: loop.rate_hz, 100)"});
-  v.push_back({"telemetry", true, false, "FILE.csv  one row per tick"});
-  v.push_back({"on-fault", true, false, "hold|relax  fault policy (default: loop.on_fault)"});
-  v.push_back({"no-rt", false, false, "do not ask for SCHED_FIFO / mlockall"});
-  v.push_back({"no-plan-check", false, false,
-               "run a gait the planner refuses for torque, speed or stability (the servos' "
-               "limits and the fault rules still apply; a joint-range refusal stands)"});
-  return v;
-}
+struct RunFlags {
+  ConnectionFlags conn;
+  double duration_s = -1.0;  // < 0: gait.duration
+  std::string rate;          // a --set loop.rate_hz=..., so the configuration's checks name it
+  std::string telemetry;
+  std::string on_fault;  // a --set loop.on_fault=...
+  bool no_rt = false;
+  bool no_plan_check = false;
+};
 
-int run_run(Args args) {
-  const auto specs = run_flags();
-  auto parsed = parse_flags(args, specs);
-  if (parsed.help) {
-    std::printf("%s", usage_text("run", kSynopsis, specs).c_str());
-    std::printf(
-        "\nBrings the chain up safely (ping all, EEPROM only where it differs, plan, torque on, "
-        "slow approach),\nruns the gait at a fixed rate, stops on any servo or bus fault (exit "
-        "3). SIGINT/SIGTERM bring the\ngait to rest within 1 s, then hold or relax (exit 0).\n");
-    return kExitOk;
-  }
-  if (!parsed.error.empty()) {
-    std::fprintf(stderr, "snake3 run: %s\n", parsed.error.c_str());
-    return kExitUsage;
-  }
-  const auto& f = parsed.flags;
+int run_run(const RunFlags& f) {
   // --rate and --on-fault are configuration keys: pass them as overrides so the configuration's
   // own validation (and its messages naming the key) apply.
-  auto flags = f;
-  if (auto r = f.get("rate")) flags.add("set", "loop.rate_hz=" + *r);
-  if (auto p = f.get("on-fault")) {
-    if (*p != "hold" && *p != "relax") {
-      std::fprintf(stderr, "snake3 run: --on-fault: '%s' is not hold or relax\n", p->c_str());
-      return kExitUsage;
-    }
-    flags.add("set", "loop.on_fault=" + *p);
-  }
+  ConnectionFlags flags = f.conn;
+  if (!f.rate.empty()) flags.sets.push_back("loop.rate_hz=" + f.rate);
+  if (!f.on_fault.empty()) flags.sets.push_back("loop.on_fault=" + f.on_fault);
   auto cfg = load_config_from_flags(flags);
   if (!cfg) return kExitUsage;
 
   RunOptions opt;
-  if (auto d = f.get("duration")) {
-    const auto v = parse_double(*d);
-    if (!v || *v <= 0) {
-      std::fprintf(stderr, "snake3 run: --duration: '%s' is not a positive number of s\n",
-                   d->c_str());
-      return kExitUsage;
-    }
-    opt.duration_s = *v;
-  }
+  opt.duration_s = f.duration_s;
   std::string error;
   int code = kExitUsage;
   auto conn = Connection::from_flags(flags, *cfg, error, code);
@@ -92,12 +61,12 @@ int run_run(Args args) {
   }
   opt.port_path = conn->path();
   opt.baud = conn->baud();
-  opt.telemetry_path = f.get("telemetry").value_or("");
-  opt.lossless_telemetry = conn->simulated() && !f.has("realtime");
+  opt.telemetry_path = f.telemetry;
+  opt.lossless_telemetry = conn->simulated() && !f.conn.realtime;
   opt.telemetry_extra = physics_telemetry(*conn);  // com_x_m,com_z_m on sim.backend: physics
-  opt.plan_check = !f.has("no-plan-check");
+  opt.plan_check = !f.no_plan_check;
   // Simulated time runs as fast as the CPU: real-time priority would only starve the host.
-  opt.realtime_priority = !f.has("no-rt") && !(conn->simulated() && !f.has("realtime"));
+  opt.realtime_priority = !f.no_rt && !(conn->simulated() && !f.conn.realtime);
 
   Robot robot(conn->port(), conn->clock(), conn->pin(), *cfg, opt);
   const int rc = robot.run();
@@ -115,6 +84,28 @@ int run_run(Args args) {
 }
 
 }  // namespace
-}  // namespace snake3::app
 
-SNAKE3_COMMAND(run, "run the gait on the robot (or --sim)", snake3::app::run_run)
+Action add_run(CLI::App& parent) {
+  auto& cmd = add_subcommand(
+      parent, "run", "run the gait on the robot (or --sim)", kSynopsis,
+      "Brings the chain up safely (ping all, EEPROM only where it differs, plan, torque on, slow "
+      "approach),\nruns the gait at a fixed rate, stops on any servo or bus fault (exit 3). "
+      "SIGINT/SIGTERM bring the\ngait to rest within 1 s, then hold or relax (exit 0).");
+  auto f = std::make_shared<RunFlags>();
+  add_connection_flags(cmd, f->conn);
+  cmd.add_option("--duration", f->duration_s, "run length in s of gait (default: gait.duration)")
+      ->type_name("S")
+      ->check(positive_number());
+  cmd.add_option("--rate", f->rate, "loop rate (default: loop.rate_hz, 100)")->type_name("HZ");
+  cmd.add_option("--telemetry", f->telemetry, "one row per tick")->type_name("FILE.csv");
+  cmd.add_option("--on-fault", f->on_fault, "fault policy (default: loop.on_fault)")
+      ->type_name("hold|relax")
+      ->check(CLI::IsMember({"hold", "relax"}).description(""));
+  cmd.add_flag("--no-rt", f->no_rt, "do not ask for SCHED_FIFO / mlockall");
+  cmd.add_flag("--no-plan-check", f->no_plan_check,
+               "run a gait the planner refuses for torque, speed or stability (the servos' limits "
+               "and the fault rules still apply; a joint-range refusal stands)");
+  return [f] { return run_run(*f); };
+}
+
+}  // namespace snake3::app

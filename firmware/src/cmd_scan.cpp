@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "cli.hpp"
@@ -24,68 +25,38 @@
 namespace snake3::app {
 namespace {
 
-const std::vector<FlagSpec>& scan_flags() {
-  static const std::vector<FlagSpec> specs{
-      {"port", true, false, "PATH  serial device (e.g. /dev/ttySAC1, a dxl-sim pty)"},
-      {"baud", true, false, "BPS  bits per second (default 1000000)"},
-      {"ids", true, false, "LIST  IDs to ping, e.g. 1-8 or 1,3,10-20 (default 1-253)"},
-      {"all-bauds", false, false, "  scan at every AX-12 rate the port can set"},
-      {"echo", false, false, "  the adapter hears its own bytes (TX tied to RX)"},
-      {"margin-us", true, false, "US  reply margin on top of wire time (default 200)"},
-  };
-  return specs;
-}
-
-int run_scan(Args args) {
-  const auto& specs = scan_flags();
-  auto parsed = parse_flags(args, specs);
-  if (parsed.help) {
-    std::printf(
-        "%s",
-        usage_text("scan", "--port PATH [--baud BPS] [--ids 1-253] [--all-bauds]", specs).c_str());
-    return kExitOk;
-  }
-  auto usage_error = [](const std::string& msg) {
-    std::fprintf(stderr, "snake3 scan: %s (see snake3 scan --help)\n", msg.c_str());
-    return kExitUsage;
-  };
-  if (!parsed.error.empty()) return usage_error(parsed.error);
-  const auto& f = parsed.flags;
-  const auto path = f.get("port");
-  if (!path || path->empty()) return usage_error("--port PATH is required");
-
+struct ScanFlags {
+  std::string port;
   std::uint32_t baud = 1'000'000;
-  if (const auto b = f.get("baud")) {
-    const auto v = parse_int(*b);
-    if (!v || *v <= 0 || *v > 4'000'000) return usage_error("--baud needs a rate in bps");
-    if (!hal::LinuxSerialPort::supported_baud(static_cast<std::uint32_t>(*v))) {
-      return usage_error(fmt::format("--baud {}: not a rate termios can set", *v));
-    }
-    baud = static_cast<std::uint32_t>(*v);
+  std::string ids = "1-253";
+  bool all_bauds = false;
+  bool echo = false;
+  int margin_us = -1;  // < 0: the bus default
+};
+
+int run_scan(const ScanFlags& f) {
+  if (!hal::LinuxSerialPort::supported_baud(f.baud)) {
+    std::fprintf(stderr, "snake3 scan: --baud %u: not a rate termios can set\n", f.baud);
+    return kExitUsage;
   }
   std::vector<std::uint8_t> ids;
-  {
-    const auto list = parse_id_list(f.get("ids").value_or("1-253"), 0, dxl::kMaxId);
-    if (!list) return usage_error("--ids needs IDs or ranges in 0..253, e.g. 1-8,10");
-    for (int id : *list) ids.push_back(static_cast<std::uint8_t>(id));
-  }
+  const auto list = parse_id_list(f.ids, 0, dxl::kMaxId).value_or(std::vector<int>{});
+  for (int id : list) ids.push_back(static_cast<std::uint8_t>(id));
+  const std::string& path = f.port;
+  const std::uint32_t baud = f.baud;
   dxl::BusOptions options;
-  options.echo = f.has("echo");
-  if (const auto m = f.get("margin-us")) {
-    const auto v = parse_int(*m);
-    if (!v || *v < 0 || *v > 1'000'000) return usage_error("--margin-us needs microseconds");
-    options.reply_margin = std::chrono::microseconds{*v};
-  }
+  options.echo = f.echo;
+  if (f.margin_us >= 0) options.reply_margin = std::chrono::microseconds{f.margin_us};
 
   hal::LinuxSerialPort port;
   hal::LinuxClock clock;
   hal::NoDirectionPin pin;
-  if (auto s = port.open(*path, baud); !s) {
-    spdlog::error("cannot open {} at {} bps: {}", *path, baud, hal::to_string(s.error()));
+  if (auto s = port.open(path, baud); !s) {
+    spdlog::error("cannot open {} at {} bps: {}", path, baud, hal::to_string(s.error()));
     return kExitStartup;
   }
   dxl::Bus bus(port, clock, pin, options);
-  const bool all_bauds = f.has("all-bauds");
+  const bool all_bauds = f.all_bauds;
   const hal::Nanos t0 = clock.now();
   const auto hits = all_bauds ? bus.scan_all_bauds(ids) : bus.scan(ids);
   const double elapsed_s = std::chrono::duration<double>(clock.now() - t0).count();
@@ -104,23 +75,43 @@ int run_scan(Args args) {
   const auto& st = bus.stats();
   const std::string where = all_bauds ? "every settable AX rate" : fmt::format("{} bps", baud);
   if (hits.empty()) {
-    spdlog::info("no servo answered on {} ({} IDs at {}, {:.3f} s)", *path, ids.size(), where,
+    spdlog::info("no servo answered on {} ({} IDs at {}, {:.3f} s)", path, ids.size(), where,
                  elapsed_s);
   } else {
-    spdlog::info("{} servo(s) on {} ({} IDs at {}, {:.3f} s)", hits.size(), *path, ids.size(),
-                 where, elapsed_s);
+    spdlog::info("{} servo(s) on {} ({} IDs at {}, {:.3f} s)", hits.size(), path, ids.size(), where,
+                 elapsed_s);
   }
   spdlog::debug("bus: {} packets sent, {} received, {} timeouts, {} checksum errors, {} bytes in",
                 st.packets_sent, st.packets_received, st.timeouts, st.checksum_errors,
                 st.bytes_received);
   if (st.port_errors > 0) {
-    spdlog::error("{} failed during the scan: {}", *path, hal::to_string(bus.last_port_error()));
+    spdlog::error("{} failed during the scan: {}", path, hal::to_string(bus.last_port_error()));
     return kExitFault;
   }
   return kExitOk;
 }
 
 }  // namespace
-}  // namespace snake3::app
 
-SNAKE3_COMMAND(scan, "ping servo IDs on a port and list what answers", snake3::app::run_scan)
+Action add_scan(CLI::App& parent) {
+  auto& cmd = add_subcommand(parent, "scan", "ping servo IDs on a port and list what answers",
+                             "--port PATH [--baud BPS] [--ids 1-253] [--all-bauds]");
+  auto f = std::make_shared<ScanFlags>();
+  cmd.add_option("--port", f->port, "serial device (e.g. /dev/ttySAC1, a dxl-sim pty)")
+      ->type_name("PATH")
+      ->required();
+  cmd.add_option("--baud", f->baud, "bits per second (default 1000000)")
+      ->type_name("BPS")
+      ->check(CLI::Range(1U, 4'000'000U).description(""));
+  cmd.add_option("--ids", f->ids, "IDs to ping, e.g. 1-8 or 1,3,10-20 (default 1-253)")
+      ->type_name("LIST")
+      ->check(id_list(0, dxl::kMaxId));
+  cmd.add_flag("--all-bauds", f->all_bauds, "scan at every AX-12 rate the port can set");
+  cmd.add_flag("--echo", f->echo, "the adapter hears its own bytes (TX tied to RX)");
+  cmd.add_option("--margin-us", f->margin_us, "reply margin on top of wire time (default 200)")
+      ->type_name("US")
+      ->check(CLI::Range(0, 1'000'000).description(""));
+  return [f] { return run_scan(*f); };
+}
+
+}  // namespace snake3::app

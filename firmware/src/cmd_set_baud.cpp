@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "cli.hpp"
 #include "command.hpp"
@@ -23,30 +24,14 @@
 namespace snake3::app {
 namespace {
 
-int run_set_baud(Args args) {
-  auto specs = connection_flags();
-  specs.push_back({"to", true, false, "BPS  the new rate (1000000, 500000, 115200, 57600, ...)"});
-  auto parsed = parse_flags(args, specs);
-  if (parsed.help) {
-    std::printf("%s", usage_text("set-baud",
-                                 "--to BPS --config FILE (--sim | --port PATH "
-                                 "[--baud CURRENT_BPS])",
-                                 specs)
-                          .c_str());
-    std::printf("\nAfterwards set bus.baud in the configuration to the new rate.\n");
-    return kExitOk;
-  }
-  if (!parsed.error.empty()) {
-    std::fprintf(stderr, "snake3 set-baud: %s\n", parsed.error.c_str());
-    return kExitUsage;
-  }
-  const auto& f = parsed.flags;
-  const auto to_text = f.get("to");
-  const auto to = to_text ? parse_int(*to_text) : std::nullopt;
-  if (!to || *to <= 0 || *to > 2'000'000) {
-    std::fprintf(stderr, "snake3 set-baud: --to needs a rate in bps\n");
-    return kExitUsage;
-  }
+struct SetBaudFlags {
+  ConnectionFlags conn;
+  std::uint32_t to = 0;
+};
+
+int run_set_baud(const SetBaudFlags& flags) {
+  const auto& f = flags.conn;
+  const auto* to = &flags.to;
   const auto target = static_cast<std::uint32_t>(*to);
   const auto reg = dxl::bps_to_baud_register(target);
   if (std::fabs(reg.error) >= 0.03) {
@@ -56,7 +41,7 @@ int run_set_baud(Args args) {
                  target, reg.actual_bps, reg.value, reg.error * 100);
     return kExitUsage;
   }
-  if (!f.has("sim") && !hal::LinuxSerialPort::supported_baud(target)) {
+  if (!f.sim && !hal::LinuxSerialPort::supported_baud(target)) {
     std::fprintf(stderr, "snake3 set-baud: --to %u: no serial port can be set to it\n", target);
     return kExitUsage;
   }
@@ -120,7 +105,18 @@ int run_set_baud(Args args) {
 }
 
 }  // namespace
-}  // namespace snake3::app
 
-SNAKE3_COMMAND_NAMED(set_baud, "set-baud", "move every servo and the port to a new baud rate",
-                     snake3::app::run_set_baud)
+Action add_set_baud(CLI::App& parent) {
+  auto& cmd = add_subcommand(parent, "set-baud", "move every servo and the port to a new baud rate",
+                             "--to BPS --config FILE (--sim | --port PATH [--baud CURRENT_BPS])",
+                             "Afterwards set bus.baud in the configuration to the new rate.");
+  auto f = std::make_shared<SetBaudFlags>();
+  add_connection_flags(cmd, f->conn);
+  cmd.add_option("--to", f->to, "the new rate (1000000, 500000, 115200, 57600, ...)")
+      ->type_name("BPS")
+      ->required()
+      ->check(CLI::Range(1U, 2'000'000U).description(""));
+  return [f] { return run_set_baud(*f); };
+}
+
+}  // namespace snake3::app

@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <memory>
+#include <optional>
 
 #include "cli.hpp"
 #include "command.hpp"
@@ -14,43 +16,23 @@
 namespace snake3::app {
 namespace {
 
-int run_set_id(Args args) {
-  auto specs = connection_flags();
-  specs.push_back({"from", true, false, "ID  the servo's current ID (0..253)"});
-  specs.push_back({"to", true, false, "ID  its new ID (0..253, not in use)"});
-  auto parsed = parse_flags(args, specs);
-  if (parsed.help) {
-    std::printf("%s", usage_text("set-id",
-                                 "--from ID --to ID (--sim | --port PATH [--baud BPS]) "
-                                 "[--config FILE]",
-                                 specs)
-                          .c_str());
-    return kExitOk;
-  }
-  if (!parsed.error.empty()) {
-    std::fprintf(stderr, "snake3 set-id: %s\n", parsed.error.c_str());
-    return kExitUsage;
-  }
-  const auto& f = parsed.flags;
-  auto id_flag = [&](const char* name) -> std::optional<std::uint8_t> {
-    const auto v = f.get(name);
-    const auto n = v ? parse_int(*v) : std::nullopt;
-    if (!n || *n < 0 || *n > dxl::kMaxId) return std::nullopt;
-    return static_cast<std::uint8_t>(*n);
-  };
-  const auto from = id_flag("from");
-  const auto to = id_flag("to");
-  if (!from || !to) {
-    std::fprintf(stderr, "snake3 set-id: --from and --to need IDs in 0..253\n");
-    return kExitUsage;
-  }
+struct SetIdFlags {
+  ConnectionFlags conn;
+  int from = -1;
+  int to = -1;
+};
+
+int run_set_id(const SetIdFlags& flags) {
+  const auto& f = flags.conn;
+  const auto from = std::optional<std::uint8_t>(static_cast<std::uint8_t>(flags.from));
+  const auto to = std::optional<std::uint8_t>(static_cast<std::uint8_t>(flags.to));
   if (*from == *to) {
     std::fprintf(stderr, "snake3 set-id: --from and --to are the same ID\n");
     return kExitUsage;
   }
   auto cfg = load_config_from_flags(f, /*config_optional=*/true);
   if (!cfg) return kExitUsage;
-  if (f.has("sim") && cfg->servos.empty()) {
+  if (f.sim && cfg->servos.empty()) {
     // A simulated chain needs servos: the one being renamed.
     cfg->servos.push_back(config::ServoConfig{*from, 0, 1});
   }
@@ -85,6 +67,22 @@ int run_set_id(Args args) {
 }
 
 }  // namespace
-}  // namespace snake3::app
 
-SNAKE3_COMMAND_NAMED(set_id, "set-id", "give one servo a new ID", snake3::app::run_set_id)
+Action add_set_id(CLI::App& parent) {
+  auto& cmd =
+      add_subcommand(parent, "set-id", "give one servo a new ID",
+                     "--from ID --to ID (--sim | --port PATH [--baud BPS]) [--config FILE]");
+  auto f = std::make_shared<SetIdFlags>();
+  add_connection_flags(cmd, f->conn);
+  cmd.add_option("--from", f->from, "the servo's current ID (0..253)")
+      ->type_name("ID")
+      ->required()
+      ->check(CLI::Range(0, int{dxl::kMaxId}).description(""));
+  cmd.add_option("--to", f->to, "its new ID (0..253, not in use)")
+      ->type_name("ID")
+      ->required()
+      ->check(CLI::Range(0, int{dxl::kMaxId}).description(""));
+  return [f] { return run_set_id(*f); };
+}
+
+}  // namespace snake3::app

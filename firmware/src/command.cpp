@@ -1,25 +1,14 @@
 #include "command.hpp"
 
-#include <algorithm>
+#include <array>
 
 namespace snake3::app {
-namespace {
-std::vector<Command>& registry() {
-  static std::vector<Command> r;  // filled during static initialisation, read-only afterwards
-  return r;
-}
-}  // namespace
 
-const std::vector<Command>& commands() {
-  return registry();
-}
-
-bool register_command(const Command& c) {
-  auto& r = registry();
-  r.insert(std::upper_bound(r.begin(), r.end(), c,
-                            [](const Command& a, const Command& b) { return a.name < b.name; }),
-           c);
-  return true;
+std::span<const AddCommand> commands() {
+  static constexpr std::array<AddCommand, 7> kCommands{
+      add_calibrate, add_plan, add_relax, add_run, add_scan, add_set_baud, add_set_id,
+  };
+  return kCommands;
 }
 
 }  // namespace snake3::app

@@ -1,38 +1,22 @@
 #pragma once
-// Subcommands of build/bin/snake3. Each lives in its own firmware/src/cmd_<name>.cpp and
-// registers itself with SNAKE3_COMMAND; main.cpp parses the global flags and dispatches.
+// Subcommands of build/bin/snake3. Each lives in its own firmware/src/cmd_<name>.cpp as an
+// `add_<name>` function (cli.hpp: AddCommand); commands() lists them in the order `snake3 --help`
+// shows them, main.cpp hands that list to run_cli().
 #include <span>
-#include <string_view>
-#include <vector>
+
+#include "cli.hpp"
 
 namespace snake3::app {
 
-// Arguments after the subcommand name, e.g. {"--port", "/dev/ttyUSB0"} for `snake3 scan --port ..`.
-using Args = std::span<const std::string_view>;
+Action add_calibrate(CLI::App& parent);
+Action add_plan(CLI::App& parent);
+Action add_relax(CLI::App& parent);
+Action add_run(CLI::App& parent);
+Action add_scan(CLI::App& parent);
+Action add_set_baud(CLI::App& parent);
+Action add_set_id(CLI::App& parent);
 
-struct Command {
-  std::string_view name;
-  std::string_view summary;  // one line for `snake3 --help`
-  int (*run)(Args args);     // returns an ExitCode
-};
-
-// Registered commands in name order.
-[[nodiscard]] const std::vector<Command>& commands();
-bool register_command(const Command& c);
+// Every subcommand, in name order.
+[[nodiscard]] std::span<const AddCommand> commands();
 
 }  // namespace snake3::app
-
-// At namespace scope in a cmd_*.cpp: SNAKE3_COMMAND(scan, "ping servos and list them", run_scan);
-#define SNAKE3_COMMAND(ident, summary, fn)                                          \
-  namespace {                                                                       \
-  [[maybe_unused]] const bool snake3_command_registered_##ident =                   \
-      ::snake3::app::register_command(::snake3::app::Command{#ident, summary, fn}); \
-  }
-
-// For a command whose name is not an identifier:
-// SNAKE3_COMMAND_NAMED(set_id, "set-id", "give one servo a new ID", run_set_id);
-#define SNAKE3_COMMAND_NAMED(ident, name, summary, fn)                            \
-  namespace {                                                                     \
-  [[maybe_unused]] const bool snake3_command_registered_##ident =                 \
-      ::snake3::app::register_command(::snake3::app::Command{name, summary, fn}); \
-  }

@@ -38,22 +38,25 @@ class PacedClock final : public hal::Clock {
 
 }  // namespace
 
-std::vector<FlagSpec> connection_flags() {
-  return {
-      {"config", true, false, "FILE  robot configuration (YAML, docs/architecture.md)"},
-      {"set", true, true, "KEY=VALUE  override a configuration key (repeatable)"},
-      {"sim", false, false, "use the in-process virtual servo bus on simulated time"},
-      {"sim-chain", true, false, "FILE  --sim chain description with faults (dxl-sim YAML)"},
-      {"realtime", false, false, "with --sim: pace simulated time to the wall clock"},
-      {"port", true, false, "PATH  serial device (a TTY, or dxl-sim's pty)"},
-      {"baud", true, false, "BPS  port rate (default: the configuration's bus.baud)"},
-  };
+void add_connection_flags(CLI::App& cmd, ConnectionFlags& f) {
+  cmd.add_option("--config", f.config, "robot configuration (YAML, docs/architecture.md)")
+      ->type_name("FILE");
+  cmd.add_option("--set", f.sets, "override a configuration key (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  cmd.add_flag("--sim", f.sim, "use the in-process virtual servo bus on simulated time");
+  cmd.add_option("--sim-chain", f.sim_chain, "--sim chain description with faults (dxl-sim YAML)")
+      ->type_name("FILE");
+  cmd.add_flag("--realtime", f.realtime, "with --sim: pace simulated time to the wall clock");
+  cmd.add_option("--port", f.port, "serial device (a TTY, or dxl-sim's pty)")->type_name("PATH");
+  cmd.add_option("--baud", f.baud, "port rate in bps (default: the configuration's bus.baud)")
+      ->type_name("BPS")
+      ->check(CLI::Range(1U, 4'000'000U).description(""));
 }
 
-std::unique_ptr<config::Config> load_config_from_flags(const ParsedFlags& f, bool config_optional) {
-  const auto path = f.get("config");
-  const auto overrides = f.all("set");
-  if (!path) {
+std::unique_ptr<config::Config> load_config_from_flags(const ConnectionFlags& f,
+                                                       bool config_optional) {
+  if (f.config.empty()) {
     if (!config_optional) {
       std::fprintf(stderr, "snake3: --config FILE is required\n");
       return nullptr;
@@ -61,7 +64,7 @@ std::unique_ptr<config::Config> load_config_from_flags(const ParsedFlags& f, boo
     // Commands that need no robot description (relax) run on the schema's bus defaults.
     return std::make_unique<config::Config>();
   }
-  auto r = config::load_config(*path, overrides);
+  auto r = config::load_config(f.config, f.sets);
   if (!r) {
     std::fprintf(stderr, "snake3: %s\n", r.error().describe().c_str());
     return nullptr;
@@ -71,33 +74,25 @@ std::unique_ptr<config::Config> load_config_from_flags(const ParsedFlags& f, boo
 
 Connection::~Connection() = default;
 
-std::unique_ptr<Connection> Connection::from_flags(const ParsedFlags& f, const config::Config& cfg,
-                                                   std::string& error, int& exit_code) {
+std::unique_ptr<Connection> Connection::from_flags(const ConnectionFlags& f,
+                                                   const config::Config& cfg, std::string& error,
+                                                   int& exit_code) {
   exit_code = 2;
-  const bool sim = f.has("sim");
-  const auto port = f.get("port");
-  if (sim == port.has_value()) {
+  const bool sim = f.sim;
+  if (sim == !f.port.empty()) {
     error = "give exactly one of --sim and --port PATH";
     return nullptr;
   }
-  if (!sim && (f.has("sim-chain") || f.has("realtime"))) {
+  if (!sim && (!f.sim_chain.empty() || f.realtime)) {
     error = "--sim-chain and --realtime go with --sim";
     return nullptr;
   }
   std::unique_ptr<Connection> c(new Connection());
-  c->baud_ = static_cast<std::uint32_t>(cfg.bus.baud_bps);
-  if (auto b = f.get("baud")) {
-    const auto v = parse_int(*b);
-    if (!v || *v <= 0 || *v > 4'000'000) {
-      error = fmt::format("--baud: '{}' is not a rate in bps", *b);
-      return nullptr;
-    }
-    c->baud_ = static_cast<std::uint32_t>(*v);
-  }
+  c->baud_ = f.baud != 0 ? f.baud : static_cast<std::uint32_t>(cfg.bus.baud_bps);
   if (sim) {
     sim::ChainConfig chain;
-    if (auto file = f.get("sim-chain")) {
-      auto r = sim::load_chain_config(*file);
+    if (!f.sim_chain.empty()) {
+      auto r = sim::load_chain_config(f.sim_chain);
       if (!r) {
         error = fmt::format("--sim-chain: {}", r.error());
         return nullptr;
@@ -143,7 +138,7 @@ std::unique_ptr<Connection> Connection::from_flags(const ParsedFlags& f, const c
 #endif
     }
     c->port_ = &c->sim_->port();
-    if (f.has("realtime")) {
+    if (f.realtime) {
       c->own_clock_ = std::make_unique<PacedClock>(c->sim_->clock());
       c->clock_ = c->own_clock_.get();
     } else {
@@ -171,7 +166,7 @@ std::unique_ptr<Connection> Connection::from_flags(const ParsedFlags& f, const c
     c->own_pin_ = std::make_unique<hal::NoDirectionPin>();
   }
   c->pin_ = c->own_pin_.get();
-  c->path_ = *port;
+  c->path_ = f.port;
   return c;
 }
 
@@ -197,7 +192,7 @@ std::unique_ptr<dxl::Bus> Connection::make_bus(const config::Config& cfg) {
 namespace snake3::app {
 
 std::unique_ptr<Connection> Connection::open_from_flags(std::string_view command,
-                                                        const ParsedFlags& f,
+                                                        const ConnectionFlags& f,
                                                         const config::Config& cfg, int& exit_code) {
   std::string error;
   exit_code = kExitUsage;

@@ -2,7 +2,7 @@
 // What a subcommand talks to: `--sim` (the in-process virtual bus on simulated time, optionally
 // paced to the wall clock with --realtime, faults from --sim-chain FILE) or `--port PATH`
 // (a TTY or dxl-sim's pty: LinuxSerialPort + LinuxClock, and the configured direction pin).
-// The only place that chooses a backend (STYLE.md).
+// The only place that chooses a backend.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -26,11 +26,21 @@ class PhysicsLoadModel;
 
 namespace snake3::app {
 
-// The flags every bus subcommand takes.
-[[nodiscard]] std::vector<FlagSpec> connection_flags();
+// The flags every bus subcommand takes (add_connection_flags registers them).
+struct ConnectionFlags {
+  std::string config;             // --config FILE; empty: not given
+  std::vector<std::string> sets;  // --set KEY=VALUE, in order
+  bool sim = false;               // --sim
+  std::string sim_chain;          // --sim-chain FILE; empty: the configuration's servos
+  bool realtime = false;          // --realtime (with --sim)
+  std::string port;               // --port PATH; empty: not given
+  std::uint32_t baud = 0;         // --baud BPS; 0: the configuration's bus.baud
+};
+// --config, --set, --sim, --sim-chain, --realtime, --port, --baud on `cmd`, bound to `f`.
+void add_connection_flags(CLI::App& cmd, ConnectionFlags& f);
 // The configuration: --config FILE (required unless `config_optional`) with --set overrides.
 // On error prints the message naming the key and returns nullptr (exit 2).
-[[nodiscard]] std::unique_ptr<config::Config> load_config_from_flags(const ParsedFlags& f,
+[[nodiscard]] std::unique_ptr<config::Config> load_config_from_flags(const ConnectionFlags& f,
                                                                      bool config_optional = false);
 
 class Connection {
@@ -52,12 +62,13 @@ class Connection {
 
   // Builds the connection from --sim/--sim-chain/--realtime or --port/--baud. The port is not
   // opened (the runtime opens it). On error sets `error` and `exit_code` (2 usage, 5 GPIO).
-  static std::unique_ptr<Connection> from_flags(const ParsedFlags& f, const config::Config& cfg,
+  static std::unique_ptr<Connection> from_flags(const ConnectionFlags& f, const config::Config& cfg,
                                                 std::string& error, int& exit_code);
   // from_flags() then open(), for the one-shot bus commands (relax, set-id, set-baud,
   // calibrate): on error prints "snake3 <command>: ..." (or logs the port failure), sets
   // `exit_code` (2 usage, 5 port or GPIO) and returns nullptr.
-  static std::unique_ptr<Connection> open_from_flags(std::string_view command, const ParsedFlags& f,
+  static std::unique_ptr<Connection> open_from_flags(std::string_view command,
+                                                     const ConnectionFlags& f,
                                                      const config::Config& cfg, int& exit_code);
 
  private:

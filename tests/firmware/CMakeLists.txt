@@ -18,8 +18,9 @@ if(SNAKE3_WITH_PLOT)
   snake3_add_gtest(test_plan_plot SOURCES test_plan_plot.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS unit ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
 endif()
 if(SNAKE3_WITH_PLOT)
-  snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/command.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS integration ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
-  target_compile_definitions(test_plan_cli PRIVATE SNAKE3_WITH_PLOT=1)
+  snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp LIBS snake3_config snake3_plot snake3_gait CLI11::CLI11 spdlog::spdlog fmt::fmt LABELS integration ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
+  target_compile_definitions(test_plan_cli PRIVATE SNAKE3_WITH_PLOT=1
+    SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 # In-process integration: the runtime against sim::VirtualBus.
 snake3_add_gtest(test_runtime_sim SOURCES test_runtime_sim.cpp

@@ -40,8 +40,8 @@ struct PhysicsRun {
 
 // The connection of `snake3 run --sim` for `cfg` (sim.backend: physics), the Robot on it.
 PhysicsRun run_on_physics(const config::Config& cfg, RunOptions opt) {
-  ParsedFlags flags;
-  flags.add("sim", "");
+  ConnectionFlags flags;
+  flags.sim = true;
   std::string error;
   int code = 0;
   auto conn = Connection::from_flags(flags, cfg, error, code);
@@ -217,8 +217,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<RefusedGait>& i) { return std::string(i.param.name); });
 
 TEST(PhysicsRun, TheSimpleBackendHasNoCoMColumns) {
-  ParsedFlags flags;
-  flags.add("sim", "");
+  ConnectionFlags flags;
+  flags.sim = true;
   const auto cfg = fum_config();
   std::string error;
   int code = 0;

@@ -5,6 +5,7 @@
 // columns, so a swapped or misnamed column cannot pass.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "src/cli.hpp"
 #include "src/command.hpp"
 #include "src/exit_codes.hpp"
 
@@ -20,8 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// From the build's definition, not __FILE__ (which ccache's base_dir makes relative).
 fs::path configs_dir() {
-  return fs::path(__FILE__).parent_path().parent_path().parent_path() / "configs";
+  return fs::path(SNAKE3_SOURCE_DIR) / "configs";
 }
 
 struct Run {
@@ -29,18 +32,14 @@ struct Run {
   std::string out, err;
 };
 
+// `snake3 plan ARGS...` through the command line parser, with the one subcommand linked here.
 Run plan(std::vector<std::string> args) {
-  const snake3::app::Command* cmd = nullptr;
-  for (const auto& c : snake3::app::commands()) {
-    if (c.name == "plan") cmd = &c;
-  }
-  EXPECT_NE(cmd, nullptr);
-  if (cmd == nullptr) return {};
-  std::vector<std::string_view> views(args.begin(), args.end());
+  args.insert(args.begin(), "plan");
+  constexpr std::array<snake3::app::AddCommand, 1> kPlanOnly{snake3::app::add_plan};
   ::testing::internal::CaptureStdout();
   ::testing::internal::CaptureStderr();
   Run r;
-  r.code = cmd->run(views);
+  r.code = snake3::app::run_cli(args, kPlanOnly, "test");
   r.out = ::testing::internal::GetCapturedStdout();
   r.err = ::testing::internal::GetCapturedStderr();
   return r;

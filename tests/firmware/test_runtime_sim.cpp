@@ -231,8 +231,8 @@ TEST(RuntimeSim, TheTickNeitherAllocatesNorThrows) {
 // world (its kinematics on its own buffers): still no allocation. The world steps inside the
 // simulated port and clock, below the firmware, like the rest of the simulator.
 TEST(RuntimeSim, TheTickOnThePhysicsBackendWithTheCoMColumnsNeitherAllocatesNorThrows) {
-  ParsedFlags flags;
-  flags.add("sim", "");
+  ConnectionFlags flags;
+  flags.sim = true;
   const auto cfg = fum_config({"sim.backend=physics"});
   std::string error;
   int code = 0;

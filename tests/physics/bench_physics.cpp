@@ -123,8 +123,8 @@ void BM_PhysicsWithTheFirmware(benchmark::State& state) {
   double simulated = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
-    app::ParsedFlags flags;
-    flags.add("sim", "");
+    app::ConnectionFlags flags;
+    flags.sim = true;
     std::string error;
     int code = 0;
     auto conn = app::Connection::from_flags(flags, *cfg, error, code);

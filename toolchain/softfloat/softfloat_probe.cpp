@@ -13,6 +13,7 @@
 // With --sim the in-process simulated chain runs inside the tick and is counted too (an upper
 // bound); with --port against dxl-sim (toolchain/cross-sim-run.sh) only the firmware is.
 // Cycle figures are estimates from per-call costs (kCost below), not board measurements.
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -145,21 +146,13 @@ int probe_gait(std::int64_t ticks, double budget) {
   return check_budget(r, kRateHz, budget);
 }
 
-int probe_tick(snake3::app::Args args, std::int64_t ticks, double budget) {
+int probe_tick(const snake3::app::ConnectionFlags& flags, std::int64_t ticks, double budget) {
   using namespace snake3::app;
-  auto specs = connection_flags();
-  specs.push_back({"ticks", true, false, ""});
-  specs.push_back({"budget", true, false, ""});
-  auto parsed = parse_flags(args, specs);
-  if (!parsed.error.empty()) {
-    std::fprintf(stderr, "softfloat-probe: %s\n", parsed.error.c_str());
-    return 2;
-  }
-  auto cfg = load_config_from_flags(parsed.flags);
+  auto cfg = load_config_from_flags(flags);
   if (!cfg) return 2;
   std::string error;
   int code = 2;
-  auto conn = Connection::from_flags(parsed.flags, *cfg, error, code);
+  auto conn = Connection::from_flags(flags, *cfg, error, code);
   if (!conn) {
     std::fprintf(stderr, "softfloat-probe: %s\n", error.c_str());
     return code;
@@ -204,27 +197,27 @@ int probe_tick(snake3::app::Args args, std::int64_t ticks, double budget) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string_view> args(argv + 1, argv + argc);
-  if (args.empty() || (args[0] != "gait" && args[0] != "tick")) {
-    std::fprintf(stderr,
-                 "usage: snake3-softfloat-probe gait [--ticks N] [--budget F]\n"
-                 "       snake3-softfloat-probe tick --config FILE (--sim | --port PATH) "
-                 "[--ticks N] [--budget F] [--set key=value]\n");
-    return 2;
-  }
+  CLI::App app("the soft-float cost of the per-tick path", "snake3-softfloat-probe");
+  app.require_subcommand(1);
   std::int64_t ticks = 1000;
   double budget = 0.25;
-  for (std::size_t i = 1; i + 1 < args.size(); ++i) {
-    if (args[i] == "--ticks") {
-      const auto v = snake3::app::parse_int(args[i + 1]);
-      if (!v || *v <= 0) return 2;
-      ticks = *v;
-    } else if (args[i] == "--budget") {
-      const auto v = snake3::app::parse_double(args[i + 1]);
-      if (!v || *v <= 0) return 2;
-      budget = *v;
-    }
+  auto add_common = [&](CLI::App& cmd) {
+    cmd.add_option("--ticks", ticks, "ticks to count (default 1000)")
+        ->check(CLI::PositiveNumber.description(""));
+    cmd.add_option("--budget", budget, "fraction of the tick period (default 0.25)")
+        ->check(CLI::PositiveNumber.description(""));
+  };
+  CLI::App* gait = app.add_subcommand("gait", "Trajectory::sample + goal conversion");
+  add_common(*gait);
+  CLI::App* tick = app.add_subcommand("tick", "the firmware's whole Robot::tick()");
+  add_common(*tick);
+  snake3::app::ConnectionFlags flags;
+  snake3::app::add_connection_flags(*tick, flags);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
-  if (args[0] == "gait") return probe_gait(ticks, budget);
-  return probe_tick(snake3::app::Args(args.begin() + 1, args.end()), ticks, budget);
+  if (gait->parsed()) return probe_gait(ticks, budget);
+  return probe_tick(flags, ticks, budget);
 }
