@@ -1,42 +1,74 @@
 // snake3 calibrate: relax every servo, let the user lay the robot straight, and take each
 // joint's present position as its offset (offset = position - 512, in position units; the
 // direction is kept). Prints the `servos:` block as YAML; --write puts the offsets into the
-// configuration file itself (flow-style entries `- {id: N, offset: X, direction: D}` only, the
-// shipped format; anything else is left alone and reported).
+// configuration file itself: a line edit that keeps every comment (with_servo_offsets), written
+// to a temporary file, re-loaded and checked, then renamed into place.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <regex>
 #include <sstream>
 
 #include "cli.hpp"
 #include "command.hpp"
 #include "connection.hpp"
 #include "exit_codes.hpp"
+#include "maintenance.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/units.hpp"
 
 namespace snake3::app {
 namespace {
 
-// Replaces the offset of each flow-style servo entry in `text`; false if an ID is not found.
-bool rewrite_offsets(std::string& text, const std::vector<config::ServoConfig>& servos,
-                     std::string& missing) {
-  for (const auto& s : servos) {
-    const std::regex entry("(\\{\\s*id:\\s*" + std::to_string(s.id) +
-                           "\\s*,\\s*offset:\\s*)(-?\\d+)");
-    if (!std::regex_search(text, entry)) {
-      missing = std::to_string(s.id);
-      return false;
-    }
-    text = std::regex_replace(text, entry, "${1}" + std::to_string(s.offset),
-                              std::regex_constants::format_first_only);
+// Writes `text` to a temporary file beside `path` (same mode), loads it with the configuration
+// loader and checks the offsets, then renames it over `path`: the file is either the old one or
+// a valid new one, never half written. Returns an empty string or the error.
+std::string replace_config(const std::string& path, const std::string& text,
+                           const std::vector<config::ServoConfig>& servos) {
+  std::string tmp = path + ".XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) return fmt::format("{}: cannot create a temporary file beside it", path);
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) (void)::fchmod(fd, st.st_mode & 07777);
+  bool ok = true;
+  for (std::size_t done = 0; ok && done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    ok = n > 0;
+    if (ok) done += static_cast<std::size_t>(n);
   }
-  return true;
+  ok = ok && ::fsync(fd) == 0;
+  ok = ::close(fd) == 0 && ok;
+  if (!ok) {
+    ::unlink(tmp.c_str());
+    return fmt::format("{}: cannot write", tmp);
+  }
+  auto loaded = config::load_config(tmp, {});
+  std::string error;
+  if (!loaded) {
+    error = "the edited configuration does not load: " + loaded.error().describe();
+  } else {
+    for (const auto& s : servos) {
+      const auto it = std::find_if(loaded->servos.begin(), loaded->servos.end(),
+                                   [&](const config::ServoConfig& c) { return c.id == s.id; });
+      if (it == loaded->servos.end() || it->offset != s.offset) {
+        error = fmt::format("the edited configuration does not give servo {} offset {}", s.id,
+                            s.offset);
+        break;
+      }
+    }
+  }
+  if (error.empty() && ::rename(tmp.c_str(), path.c_str()) != 0) {
+    error = fmt::format("{}: cannot rename {} into place", path, tmp);
+  }
+  if (!error.empty()) ::unlink(tmp.c_str());
+  return error;
 }
 
 struct CalibrateFlags {
@@ -93,20 +125,18 @@ int run_calibrate(const CalibrateFlags& flags) {
     std::ifstream in(path);
     std::stringstream ss;
     ss << in.rdbuf();
-    std::string text = ss.str();
-    std::string missing;
-    if (!rewrite_offsets(text, servos, missing)) {
-      spdlog::error("{}: no `- {{id: {}, offset: ...}}` entry to rewrite: paste the block above",
-                    path, missing);
+    std::vector<ServoOffset> offsets;
+    for (const auto& s : servos) offsets.push_back({s.id, s.offset});
+    auto text = with_servo_offsets(ss.str(), offsets);
+    if (!text) {
+      spdlog::error("{}: {}: paste the block above instead", path, text.error());
       return kExitUsage;
     }
-    std::ofstream out(path, std::ios::trunc);
-    out << text;
-    if (!out) {
-      spdlog::error("{}: cannot write", path);
+    if (const auto err = replace_config(path, *text, servos); !err.empty()) {
+      spdlog::error("{} ({} unchanged)", err, path);
       return kExitUsage;
     }
-    spdlog::info("offsets written to {}", path);
+    spdlog::info("offsets written to {} (re-loaded and checked)", path);
   }
   return rc;
 }

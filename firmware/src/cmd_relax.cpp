@@ -10,6 +10,7 @@
 #include "command.hpp"
 #include "connection.hpp"
 #include "exit_codes.hpp"
+#include "maintenance.hpp"
 #include "snake3/dxl/control_table.hpp"
 
 namespace snake3::app {
@@ -41,8 +42,11 @@ int run_relax(const ConnectionFlags& f) {
                   dxl::to_string(r.error()).data());
       rc = kExitStartup;
     } else {
-      std::printf("servo %3d  torque %s\n", s.id, te[0] == 0 ? "off" : "ON");
-      if (te[0] != 0) rc = kExitFault;
+      // A servo that missed both broadcasts gets its own write (repeated until read back off).
+      const bool off = te[0] == 0 || write_byte_verified(*bus, static_cast<std::uint8_t>(s.id),
+                                                         dxl::kTorqueEnable.address, 0);
+      std::printf("servo %3d  torque %s\n", s.id, off ? "off" : "ON");
+      if (!off) rc = kExitFault;
     }
   }
   return rc;

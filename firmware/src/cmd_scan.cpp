@@ -5,11 +5,13 @@
 //
 // An absent ID costs one PING's wire time + the factory return delay (500 us: an unknown servo
 // may still have it) + the reply's wire time + the bus margins, about 1.1 ms at 1 Mbps, so
-// all 253 IDs take about a quarter of a second. No PING is retried (absence is the normal case
-// here), but a reply arriving late, in a later ID's window, still counts.
+// all 253 IDs take about a quarter of a second. The scan does not retry each PING (absence is the
+// normal case here) but makes a second pass over the IDs that did not answer, so one lost reply
+// never hides a servo; a reply arriving late, in a later ID's window, still counts.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -58,7 +60,21 @@ int run_scan(const ScanFlags& f) {
   dxl::Bus bus(port, clock, pin, options);
   const bool all_bauds = f.all_bauds;
   const hal::Nanos t0 = clock.now();
-  const auto hits = all_bauds ? bus.scan_all_bauds(ids) : bus.scan(ids);
+  auto hits = all_bauds ? bus.scan_all_bauds(ids) : bus.scan(ids);
+  // A second pass over the IDs that did not answer: one lost reply never hides a servo.
+  std::vector<std::uint8_t> silent;
+  for (auto id : ids) {
+    if (std::none_of(hits.begin(), hits.end(), [&](const auto& h) { return h.id == id; })) {
+      silent.push_back(id);
+    }
+  }
+  if (!silent.empty() && bus.stats().port_errors == 0) {
+    const auto again = all_bauds ? bus.scan_all_bauds(silent) : bus.scan(silent);
+    hits.insert(hits.end(), again.begin(), again.end());
+    std::sort(hits.begin(), hits.end(), [](const auto& a, const auto& b) {
+      return a.baud != b.baud ? a.baud > b.baud : a.id < b.id;
+    });
+  }
   const double elapsed_s = std::chrono::duration<double>(clock.now() - t0).count();
 
   for (const auto& h : hits) {

@@ -4,8 +4,11 @@
 //      can set;
 //   3. each servo's Baud Rate register (4) is written (torque off first: EEPROM); its reply, if
 //      its status return level gives one, still comes at the old rate;
-//   4. the port switches; every servo is pinged at the new rate. Any that is missing is looked
-//      for at the old rate and reported (exit 3), so the chain is never left split silently.
+//   4. the port switches; every servo is pinged at the new rate (repeated PINGs: a lost reply is
+//      not a missing servo). One still at the old rate is written again; any left behind is
+//      reported with the rate it answers at (exit 3), and `set-baud --recover` brings every
+//      servo found at any AX rate to --to, so the chain is never left split without a way back.
+// Rates above 1 Mbps are refused before anything is sent (exit 2).
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -17,6 +20,7 @@
 #include "command.hpp"
 #include "connection.hpp"
 #include "exit_codes.hpp"
+#include "maintenance.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/units.hpp"
 #include "snake3/hal/linux_serial_port.hpp"
@@ -24,15 +28,28 @@
 namespace snake3::app {
 namespace {
 
+// The fastest rate the AX-12 documents (register 1): 2 Mbps (register 0) is out of its spec.
+constexpr std::uint32_t kAx12MaxBps = dxl::kAxStandardBauds[0];
+
 struct SetBaudFlags {
   ConnectionFlags conn;
   std::uint32_t to = 0;
+  bool recover = false;
 };
+
+void print(const Outcome& o) {
+  for (const auto& line : o.lines) {
+    if (o.exit_code == kExitOk) {
+      std::printf("%s\n", line.c_str());
+    } else {
+      spdlog::error("{}", line);
+    }
+  }
+}
 
 int run_set_baud(const SetBaudFlags& flags) {
   const auto& f = flags.conn;
-  const auto* to = &flags.to;
-  const auto target = static_cast<std::uint32_t>(*to);
+  const std::uint32_t target = flags.to;
   const auto reg = dxl::bps_to_baud_register(target);
   if (std::fabs(reg.error) >= 0.03) {
     std::fprintf(stderr,
@@ -51,52 +68,24 @@ int run_set_baud(const SetBaudFlags& flags) {
   auto conn = Connection::open_from_flags("set-baud", f, *cfg, code);
   if (!conn) return code;
   auto bus = conn->make_bus(*cfg);
-  const std::uint32_t old_baud = conn->baud();
   std::vector<std::uint8_t> ids;
   for (const auto& s : cfg->servos) ids.push_back(static_cast<std::uint8_t>(s.id));
-  std::vector<int> missing;
-  for (auto id : ids) {
-    if (!bus->ping(id)) missing.push_back(id);
-  }
-  if (!missing.empty()) {
-    spdlog::error("servo{} {} not answering at {} bps: nothing changed",
-                  missing.size() > 1 ? "s" : "", fmt::join(missing, ", "), old_baud);
-    return kExitStartup;
-  }
-  const std::array<std::uint8_t, 1> zero{0};
-  const std::array<std::uint8_t, 1> value{reg.value};
-  for (auto id : ids) {
-    if (auto w = bus->write(id, dxl::kTorqueEnable.address, zero); !w) {
-      spdlog::error("servo {}: torque off: {}", id, dxl::to_string(w.error()));
-      return kExitFault;
+  if (flags.recover) {
+    std::vector<std::uint32_t> rates;
+    for (const auto bps : dxl::kAxStandardBauds) {
+      if (f.sim || hal::LinuxSerialPort::supported_baud(bps)) rates.push_back(bps);
     }
-    if (auto w = bus->write(id, dxl::kBaudRate.address, value); !w) {
-      spdlog::error("servo {}: writing Baud Rate {}: {}", id, reg.value, dxl::to_string(w.error()));
-      return kExitFault;
+    const Outcome o = recover_chain_baud(*bus, conn->port(), ids, rates, target, reg.value);
+    print(o);
+    if (o.exit_code == kExitOk) {
+      std::printf("%zu servos and the port now at %u bps; set bus.baud: %u in the configuration\n",
+                  ids.size(), target, target);
     }
+    return o.exit_code;
   }
-  if (auto st = conn->port().set_baud(target); !st) {
-    spdlog::error("port: cannot set {} bps: {}", target, hal::to_string(st.error()));
-    return kExitFault;
-  }
-  std::vector<int> lost;
-  for (auto id : ids) {
-    if (!bus->ping(id)) lost.push_back(id);
-  }
-  if (!lost.empty()) {
-    spdlog::error("servo{} {} not answering at {} bps after the change", lost.size() > 1 ? "s" : "",
-                  fmt::join(lost, ", "), target);
-    if (conn->port().set_baud(old_baud)) {
-      std::vector<int> still_old;
-      for (int id : lost) {
-        if (bus->ping(static_cast<std::uint8_t>(id))) still_old.push_back(id);
-      }
-      if (!still_old.empty()) {
-        spdlog::error("still at {} bps: servo {}", old_baud, fmt::join(still_old, ", "));
-      }
-    }
-    return kExitFault;
-  }
+  const Outcome o = set_chain_baud(*bus, conn->port(), ids, conn->baud(), target, reg.value);
+  print(o);
+  if (o.exit_code != kExitOk) return o.exit_code;
   std::printf(
       "%zu servos and the port now at %u bps (AX register %u, servo rate %u bps, %+.1f %%); "
       "set bus.baud: %u in the configuration\n",
@@ -107,15 +96,30 @@ int run_set_baud(const SetBaudFlags& flags) {
 }  // namespace
 
 Action add_set_baud(CLI::App& parent) {
-  auto& cmd = add_subcommand(parent, "set-baud", "move every servo and the port to a new baud rate",
-                             "--to BPS --config FILE (--sim | --port PATH [--baud CURRENT_BPS])",
-                             "Afterwards set bus.baud in the configuration to the new rate.");
+  auto& cmd = add_subcommand(
+      parent, "set-baud", "move every servo and the port to a new baud rate",
+      "--to BPS [--recover] --config FILE (--sim | --port PATH [--baud CURRENT_BPS])",
+      "Afterwards set bus.baud in the configuration to the new rate. If a change was interrupted\n"
+      "(servos split across two rates), --recover looks for every configured servo at every AX\n"
+      "rate and brings each one it finds to --to.");
   auto f = std::make_shared<SetBaudFlags>();
   add_connection_flags(cmd, f->conn);
   cmd.add_option("--to", f->to, "the new rate (1000000, 500000, 115200, 57600, ...)")
       ->type_name("BPS")
       ->required()
-      ->check(CLI::Range(1U, 2'000'000U).description(""));
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            std::uint32_t v = 0;
+            if (!CLI::detail::lexical_cast(s, v) || v == 0)
+              return "'" + s + "' is not a rate in bps";
+            if (v > kAx12MaxBps) {
+              return fmt::format("{} bps: the AX-12 runs at most {} bps", s, kAx12MaxBps);
+            }
+            return {};
+          },
+          "", "ax12_rate"));
+  cmd.add_flag("--recover", f->recover,
+               "find the configured servos at every AX rate and bring them all to --to");
   return [f] { return run_set_baud(*f); };
 }
 

@@ -1,16 +1,18 @@
 // snake3 set-id: give one servo a new ID, safely: the old ID must answer, the new one must be
-// free, torque goes off first (EEPROM), and the servo must answer at the new ID afterwards.
+// free (no reply to repeated PINGs: a lost reply never makes a duplicate), torque goes off
+// first (EEPROM), and afterwards the servo must answer at the new ID and nothing at the old one
+// (maintenance.hpp). Each failure says where the servo answers.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <memory>
-#include <optional>
 
 #include "cli.hpp"
 #include "command.hpp"
 #include "connection.hpp"
 #include "exit_codes.hpp"
+#include "maintenance.hpp"
 #include "snake3/dxl/control_table.hpp"
 
 namespace snake3::app {
@@ -24,9 +26,9 @@ struct SetIdFlags {
 
 int run_set_id(const SetIdFlags& flags) {
   const auto& f = flags.conn;
-  const auto from = std::optional<std::uint8_t>(static_cast<std::uint8_t>(flags.from));
-  const auto to = std::optional<std::uint8_t>(static_cast<std::uint8_t>(flags.to));
-  if (*from == *to) {
+  const auto from = static_cast<std::uint8_t>(flags.from);  // 0..253: checked by the parser
+  const auto to = static_cast<std::uint8_t>(flags.to);
+  if (from == to) {
     std::fprintf(stderr, "snake3 set-id: --from and --to are the same ID\n");
     return kExitUsage;
   }
@@ -34,36 +36,21 @@ int run_set_id(const SetIdFlags& flags) {
   if (!cfg) return kExitUsage;
   if (f.sim && cfg->servos.empty()) {
     // A simulated chain needs servos: the one being renamed.
-    cfg->servos.push_back(config::ServoConfig{*from, 0, 1});
+    cfg->servos.push_back(config::ServoConfig{from, 0, 1});
   }
   int code = kExitUsage;
   auto conn = Connection::open_from_flags("set-id", f, *cfg, code);
   if (!conn) return code;
   auto bus = conn->make_bus(*cfg);
-  if (!bus->ping(*from)) {
-    spdlog::error("servo {} does not answer on {} at {} bps", *from, conn->path(), conn->baud());
-    return kExitStartup;
+  const Outcome o = set_servo_id(*bus, from, to);
+  for (const auto& line : o.lines) {
+    if (o.exit_code == kExitOk) {
+      std::printf("%s\n", line.c_str());
+    } else {
+      spdlog::error("{} on {} at {} bps", line, conn->path(), conn->baud());
+    }
   }
-  if (bus->ping(*to)) {
-    spdlog::error("ID {} is already in use: refusing to put two servos on one ID", *to);
-    return kExitStartup;
-  }
-  const std::array<std::uint8_t, 1> zero{0};
-  if (auto w = bus->write(*from, dxl::kTorqueEnable.address, zero); !w) {
-    spdlog::error("servo {}: torque off: {}", *from, dxl::to_string(w.error()));
-    return kExitFault;
-  }
-  const std::array<std::uint8_t, 1> id{*to};
-  if (auto w = bus->write(*from, dxl::kId.address, id); !w) {
-    spdlog::error("servo {}: writing ID {}: {}", *from, *to, dxl::to_string(w.error()));
-    return kExitFault;
-  }
-  if (!bus->ping(*to)) {
-    spdlog::error("servo {} did not answer at its new ID {}", *from, *to);
-    return kExitFault;
-  }
-  std::printf("servo %d is now ID %d\n", *from, *to);
-  return kExitOk;
+  return o.exit_code;
 }
 
 }  // namespace

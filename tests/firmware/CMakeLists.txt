@@ -48,3 +48,6 @@ if(TARGET bench_tick)
     DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
   add_dependencies(bench_tick dxl-sim)
 endif()
+# The maintenance commands' logic against the in-process chain under reply loss.
+snake3_add_gtest(test_maintenance_sim SOURCES test_maintenance_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)

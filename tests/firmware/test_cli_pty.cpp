@@ -314,11 +314,70 @@ TEST(CliPty, SetBaudMovesEveryServoAndThePort) {
   DxlSim sim({"--ids", "1-8"}, "sim-baud");
   const auto r = run_snake3(
       {"set-baud", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--to", "57600"},
-      30s);
+      90s);
   // dxl-sim's bus rate is fixed at start (a pty has no line rate): after the change the servos
-  // hear a 1 Mbps master no more, so the verification ping fails and says where they are.
+  // hear a 1 Mbps master no more, so the verification pings fail and say where they are.
   EXPECT_EQ(r.code, 3) << r.err;
-  EXPECT_NE(r.err.find("not answering at 57600"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at 57600 bps (new): servo none"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not found at either rate: servo 1, 2, 3, 4, 5, 6, 7, 8"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("snake3 set-baud --recover --to 57600"), std::string::npos) << r.err;
+}
+
+// 2 Mbps is beyond the AX-12: refused by the parser (exit 2), before the port is even opened.
+TEST(CliPty, SetBaudAbove1MbpsIsRefusedBeforeAnyWrite) {
+  const auto log = tmp("baud-2m.log");
+  {
+    DxlSim sim({"--ids", "1-8", "--log", log}, "sim-baud-2m");
+    const auto r =
+        run_snake3({"set-baud", "--config", kConfig, "--port", sim.pty, "--to", "2000000"}, 30s);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("--to: 2000000 bps: the AX-12 runs at most 1000000 bps"),
+              std::string::npos)
+        << r.err;
+  }
+  EXPECT_EQ(slurp(log).find("WRITE"), std::string::npos) << slurp(log);
+  std::filesystem::remove(log);
+}
+
+// The whole round trip of calibrate --write on a copy of the shipped configuration: servos lying
+// off centre (a --sim chain file), the offsets written into the copy with every other line as it
+// was, the result loads, and `snake3 plan` plans it.
+TEST(CliSim, CalibrateWriteEditsTheConfigurationWhichStillLoadsAndPlans) {
+  const auto copy = tmp("calibrate.yaml");
+  const auto chain = tmp("calibrate-chain.yaml");
+  std::filesystem::copy_file(kConfig, copy, std::filesystem::copy_options::overwrite_existing);
+  {
+    std::ofstream c(chain);
+    c << "ids: 1-8\nservos:\n  - {id: 2, registers: {present_position: 530}}\n"
+         "  - {id: 7, registers: {present_position: 489}}\n";
+  }
+  const auto r = run_snake3(
+      {"calibrate", "--config", copy, "--sim", "--sim-chain", chain, "--yes", "--write"}, 30s);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string before = slurp(kConfig), after = slurp(copy);
+  std::istringstream a(before), b(after);
+  int changed = 0, lines = 0;
+  for (std::string la, lb; std::getline(a, la) && std::getline(b, lb); ++lines) {
+    if (la == lb) continue;
+    ++changed;
+    EXPECT_TRUE(lb == "  - {id: 2, offset: 18, direction: 1}" ||
+                lb == "  - {id: 7, offset: -23, direction: 1}")
+        << lb;
+  }
+  EXPECT_EQ(changed, 2) << after;
+  EXPECT_EQ(std::count(before.begin(), before.end(), '\n'),
+            std::count(after.begin(), after.end(), '\n'));
+  EXPECT_GT(lines, 50);
+  const auto plan = run_snake3({"plan", "--config", copy, "--rate", "250"}, 60s);
+  EXPECT_EQ(plan.code, 0) << plan.err;
+  // Nothing is left beside it.
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::filesystem::path(copy).parent_path())) {
+    EXPECT_EQ(e.path().string().rfind(copy + ".", 0), std::string::npos) << e.path();
+  }
+  std::filesystem::remove(copy);
+  std::filesystem::remove(chain);
 }
 
 #if SNAKE3_TEST_PHYSICS
