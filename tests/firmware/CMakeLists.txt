@@ -51,3 +51,7 @@ endif()
 # The maintenance commands' logic against the in-process chain under reply loss.
 snake3_add_gtest(test_maintenance_sim SOURCES test_maintenance_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+# The init script in a temporary folder: pid file checks, one instance, the user it runs as.
+add_test(NAME init_script COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_init_script.sh
+  ${PROJECT_SOURCE_DIR}/firmware/deploy/S90snake3)
+set_tests_properties(init_script PROPERTIES LABELS "unit" TIMEOUT 120)
