@@ -324,6 +324,39 @@ TEST(CliPty, SetBaudMovesEveryServoAndThePort) {
   EXPECT_NE(r.err.find("snake3 set-baud --recover --to 57600"), std::string::npos) << r.err;
 }
 
+// The commands themselves on the in-process chain with lost replies (a --sim chain file): at
+// 50 % loss set-id onto an ID in use is refused every time, and one onto a free ID succeeds; at
+// 20 % loss set-baud moves the whole chain. (The chain's state afterwards is checked in
+// test_maintenance_sim, which runs the same logic in process.)
+TEST(CliSim, SetIdAndSetBaudUnderReplyLoss) {
+  const auto chain = tmp("lossy-chain.yaml");
+  for (const char* drop : {"0.5", "0.2"}) {
+    {
+      std::ofstream c(chain);
+      c << "ids: 1-8\nseed: 3\nfaults: {drop: " << drop << "}\n";
+    }
+    if (std::string(drop) == "0.5") {
+      for (int i = 0; i < 3; ++i) {
+        const auto taken = run_snake3(
+            {"set-id", "--sim", "--sim-chain", chain, "--from", "1", "--to", std::to_string(2 + i)},
+            30s);
+        EXPECT_EQ(taken.code, 5) << taken.err;
+        EXPECT_NE(taken.err.find("already in use"), std::string::npos) << taken.err;
+      }
+      const auto free_id =
+          run_snake3({"set-id", "--sim", "--sim-chain", chain, "--from", "1", "--to", "20"}, 30s);
+      EXPECT_EQ(free_id.code, 0) << free_id.err;
+      EXPECT_EQ(free_id.out, "servo 1 is now ID 20\n");
+    } else {
+      const auto r = run_snake3(
+          {"set-baud", "--config", kConfig, "--sim", "--sim-chain", chain, "--to", "57600"}, 30s);
+      EXPECT_EQ(r.code, 0) << r.err;
+      EXPECT_NE(r.out.find("8 servos and the port now at 57600 bps"), std::string::npos) << r.out;
+    }
+  }
+  std::filesystem::remove(chain);
+}
+
 // 2 Mbps is beyond the AX-12: refused by the parser (exit 2), before the port is even opened.
 TEST(CliPty, SetBaudAbove1MbpsIsRefusedBeforeAnyWrite) {
   const auto log = tmp("baud-2m.log");
