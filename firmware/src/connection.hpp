@@ -53,7 +53,7 @@ class Connection {
   [[nodiscard]] std::uint32_t baud() const { return baud_; }
   [[nodiscard]] bool simulated() const { return sim_ != nullptr; }
   [[nodiscard]] sim::VirtualBus* virtual_bus() { return sim_.get(); }
-  // The MuJoCo body behind the virtual bus (sim.backend: physics, issue 7); nullptr otherwise.
+  // The MuJoCo body behind the virtual bus (sim.backend: physics); nullptr otherwise.
   [[nodiscard]] sim::physics::PhysicsLoadModel* physics() { return physics_; }
   // Opens the port at baud() (for commands other than run, which opens it itself).
   hal::SerialStatus open();

@@ -414,7 +414,7 @@ TEST(CliSim, CalibrateWriteEditsTheConfigurationWhichStillLoadsAndPlans) {
 }
 
 #if SNAKE3_TEST_PHYSICS
-// sim.backend: physics (issue 7), the real binary: `snake3 run --sim` crawls the MuJoCo body,
+// sim.backend: physics, the real binary: `snake3 run --sim` crawls the MuJoCo body,
 // its summary prints the distance and the mean speed, the telemetry ends with the CoM path
 // (com_x_m, com_z_m), the same run twice writes the same telemetry, and a gait the planner
 // refuses, run with --no-plan-check, overloads the virtual servos: exit 3.
