@@ -1,65 +1,84 @@
 // snake3 calibrate: relax every servo, let the user lay the robot straight, and take each
 // joint's present position as its offset (offset = position - 512, in position units; the
 // direction is kept). Prints the `servos:` block as YAML; --write puts the offsets into the
-// configuration file itself (flow-style entries `- {id: N, offset: X, direction: D}` only, the
-// shipped format; anything else is left alone and reported).
+// configuration file itself: a line edit that keeps every comment (with_servo_offsets), written
+// to a temporary file, re-loaded and checked, then renamed into place.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
-#include <regex>
+#include <memory>
 #include <sstream>
 
 #include "cli.hpp"
 #include "command.hpp"
 #include "connection.hpp"
 #include "exit_codes.hpp"
+#include "maintenance.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/units.hpp"
 
 namespace snake3::app {
 namespace {
 
-// Replaces the offset of each flow-style servo entry in `text`; false if an ID is not found.
-bool rewrite_offsets(std::string& text, const std::vector<config::ServoConfig>& servos,
-                     std::string& missing) {
-  for (const auto& s : servos) {
-    const std::regex entry("(\\{\\s*id:\\s*" + std::to_string(s.id) +
-                           "\\s*,\\s*offset:\\s*)(-?\\d+)");
-    if (!std::regex_search(text, entry)) {
-      missing = std::to_string(s.id);
-      return false;
-    }
-    text = std::regex_replace(text, entry, "${1}" + std::to_string(s.offset),
-                              std::regex_constants::format_first_only);
+// Writes `text` to a temporary file beside `path` (same mode), loads it with the configuration
+// loader and checks the offsets, then renames it over `path`: the file is either the old one or
+// a valid new one, never half written. Returns an empty string or the error.
+std::string replace_config(const std::string& path, const std::string& text,
+                           const std::vector<config::ServoConfig>& servos) {
+  std::string tmp = path + ".XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) return fmt::format("{}: cannot create a temporary file beside it", path);
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) (void)::fchmod(fd, st.st_mode & 07777);
+  bool ok = true;
+  for (std::size_t done = 0; ok && done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    ok = n > 0;
+    if (ok) done += static_cast<std::size_t>(n);
   }
-  return true;
+  ok = ok && ::fsync(fd) == 0;
+  ok = ::close(fd) == 0 && ok;
+  if (!ok) {
+    ::unlink(tmp.c_str());
+    return fmt::format("{}: cannot write", tmp);
+  }
+  auto loaded = config::load_config(tmp, {});
+  std::string error;
+  if (!loaded) {
+    error = "the edited configuration does not load: " + loaded.error().describe();
+  } else {
+    for (const auto& s : servos) {
+      const auto it = std::find_if(loaded->servos.begin(), loaded->servos.end(),
+                                   [&](const config::ServoConfig& c) { return c.id == s.id; });
+      if (it == loaded->servos.end() || it->offset != s.offset) {
+        error = fmt::format("the edited configuration does not give servo {} offset {}", s.id,
+                            s.offset);
+        break;
+      }
+    }
+  }
+  if (error.empty() && ::rename(tmp.c_str(), path.c_str()) != 0) {
+    error = fmt::format("{}: cannot rename {} into place", path, tmp);
+  }
+  if (!error.empty()) ::unlink(tmp.c_str());
+  return error;
 }
 
-int run_calibrate(Args args) {
-  auto specs = connection_flags();
-  specs.push_back({"yes", false, false, "do not wait for Enter (the robot is already straight)"});
-  specs.push_back({"write", false, false, "write the offsets into the --config file"});
-  auto parsed = parse_flags(args, specs);
-  if (parsed.help) {
-    std::printf("%s", usage_text("calibrate",
-                                 "--config FILE (--sim | --port PATH) [--yes] "
-                                 "[--write]",
-                                 specs)
-                          .c_str());
-    std::printf(
-        "\nRelaxes all servos; lay the robot straight on a flat floor and press Enter. "
-        "The present\npositions become each joint's offset (printed as YAML, or written "
-        "with --write).\n");
-    return kExitOk;
-  }
-  if (!parsed.error.empty()) {
-    std::fprintf(stderr, "snake3 calibrate: %s\n", parsed.error.c_str());
-    return kExitUsage;
-  }
-  const auto& f = parsed.flags;
+struct CalibrateFlags {
+  ConnectionFlags conn;
+  bool yes = false;
+  bool write = false;
+};
+
+int run_calibrate(const CalibrateFlags& flags) {
+  const auto& f = flags.conn;
   auto cfg = load_config_from_flags(f);
   if (!cfg) return kExitUsage;
   int code = kExitUsage;
@@ -69,7 +88,7 @@ int run_calibrate(Args args) {
   const std::array<std::uint8_t, 1> zero{0};
   for (int i = 0; i < 2; ++i) (void)bus->write(dxl::kBroadcastId, dxl::kTorqueEnable.address, zero);
   spdlog::info("all servos relaxed");
-  if (!f.has("yes")) {
+  if (!flags.yes) {
     std::fprintf(stderr, "Lay the robot straight on a flat floor, then press Enter... ");
     std::string line;
     std::getline(std::cin, line);
@@ -101,31 +120,40 @@ int run_calibrate(Args args) {
     yaml += fmt::format("  - {{id: {}, offset: {}, direction: {}}}\n", s.id, s.offset, s.direction);
   }
   std::fputs(yaml.c_str(), stdout);
-  if (f.has("write")) {
-    const auto path = *f.get("config");
+  if (flags.write) {
+    const auto& path = f.config;
     std::ifstream in(path);
     std::stringstream ss;
     ss << in.rdbuf();
-    std::string text = ss.str();
-    std::string missing;
-    if (!rewrite_offsets(text, servos, missing)) {
-      spdlog::error("{}: no `- {{id: {}, offset: ...}}` entry to rewrite: paste the block above",
-                    path, missing);
+    std::vector<ServoOffset> offsets;
+    for (const auto& s : servos) offsets.push_back({s.id, s.offset});
+    auto text = with_servo_offsets(ss.str(), offsets);
+    if (!text) {
+      spdlog::error("{}: {}: paste the block above instead", path, text.error());
       return kExitUsage;
     }
-    std::ofstream out(path, std::ios::trunc);
-    out << text;
-    if (!out) {
-      spdlog::error("{}: cannot write", path);
+    if (const auto err = replace_config(path, *text, servos); !err.empty()) {
+      spdlog::error("{} ({} unchanged)", err, path);
       return kExitUsage;
     }
-    spdlog::info("offsets written to {}", path);
+    spdlog::info("offsets written to {} (re-loaded and checked)", path);
   }
   return rc;
 }
 
 }  // namespace
-}  // namespace snake3::app
 
-SNAKE3_COMMAND(calibrate, "take the straight pose as each joint's offset",
-               snake3::app::run_calibrate)
+Action add_calibrate(CLI::App& parent) {
+  auto& cmd = add_subcommand(
+      parent, "calibrate", "take the straight pose as each joint's offset",
+      "--config FILE (--sim | --port PATH) [--yes] [--write]",
+      "Relaxes all servos; lay the robot straight on a flat floor and press Enter. The present\n"
+      "positions become each joint's offset (printed as YAML, or written with --write).");
+  auto f = std::make_shared<CalibrateFlags>();
+  add_connection_flags(cmd, f->conn);
+  cmd.add_flag("--yes", f->yes, "do not wait for Enter (the robot is already straight)");
+  cmd.add_flag("--write", f->write, "write the offsets into the --config file");
+  return [f] { return run_calibrate(*f); };
+}
+
+}  // namespace snake3::app

@@ -23,8 +23,9 @@ if(SNAKE3_WITH_PLOT)
   snake3_add_gtest(test_plan_plot SOURCES test_plan_plot.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS unit ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
 endif()
 if(SNAKE3_WITH_PLOT)
-  snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/command.cpp LIBS snake3_config snake3_plot snake3_gait fmt::fmt LABELS integration ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
-  target_compile_definitions(test_plan_cli PRIVATE SNAKE3_WITH_PLOT=1)
+  snake3_add_gtest(test_plan_cli SOURCES test_plan_cli.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cmd_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plot_plan.cpp ${PROJECT_SOURCE_DIR}/firmware/src/plan_report.cpp ${PROJECT_SOURCE_DIR}/firmware/src/cli.cpp LIBS snake3_config snake3_plot snake3_gait CLI11::CLI11 spdlog::spdlog fmt::fmt LABELS integration ENVIRONMENT LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_plan_lsan.supp)
+  target_compile_definitions(test_plan_cli PRIVATE SNAKE3_WITH_PLOT=1
+    SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(test_plan_plot PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
   target_include_directories(test_plan_cli PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
 endif()
@@ -78,3 +79,10 @@ if(TARGET bench_startup)
   target_include_directories(bench_startup PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
   target_compile_definitions(bench_startup PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# The maintenance commands' logic against the in-process chain under reply loss.
+snake3_add_gtest(test_maintenance_sim SOURCES test_maintenance_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+# The init script in a temporary folder: pid file checks, one instance, the user it runs as.
+add_test(NAME init_script COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_init_script.sh
+  ${PROJECT_SOURCE_DIR}/firmware/deploy/S90snake3)
+set_tests_properties(init_script PROPERTIES LABELS "unit" TIMEOUT 120)
