@@ -93,122 +93,14 @@ bool Bus::expects_reply(std::uint8_t id, Instruction instruction) const {
   }
 }
 
-Nanos Bus::reply_floor(std::uint8_t id, std::size_t instruction_bytes,
-                       std::size_t reply_bytes) const {
+Nanos Bus::reply_timeout(std::uint8_t id, std::size_t instruction_bytes,
+                         std::size_t reply_bytes) const {
   const std::uint32_t baud = port_.baud();
   Nanos t = hal::wire_time(instruction_bytes, baud) + options_.reply_margin + options_.os_latency;
   if (reply_bytes > 0) {
     t += std::chrono::microseconds{return_delay_us(id)} + hal::wire_time(reply_bytes, baud);
   }
   return t;
-}
-
-Nanos Bus::allowance() const {
-  Nanos a = options_.reply_margin + options_.os_latency;
-  if (estimated_) a = std::max(a, Nanos{srtt_ + 4 * rttvar_});
-  // Doubling past the cap changes nothing; the shift is bounded so it cannot overflow.
-  return a * (std::int64_t{1} << std::min(backoff_, kMaxBackoff));
-}
-
-Nanos Bus::reply_timeout(std::uint8_t id, std::size_t instruction_bytes,
-                         std::size_t reply_bytes) const {
-  const Nanos floor = reply_floor(id, instruction_bytes, reply_bytes);
-  const Nanos margins = options_.reply_margin + options_.os_latency;
-  const Nanos adaptive = floor - margins + allowance();
-  return std::max(floor, std::min(adaptive, kMaxDeadline));
-}
-
-LinkTiming Bus::link_timing() const {
-  LinkTiming t;
-  t.latency_median = histogram_.quantile(0.5);
-  t.latency_p99 = histogram_.quantile(0.99);
-  t.smoothed = Nanos{srtt_};
-  t.variation = Nanos{rttvar_};
-  t.deadline_allowance = allowance();
-  t.ceiling = Nanos{ceiling_};
-  t.backoff = backoff_;
-  t.samples = histogram_.count();
-  t.late_samples = late_samples_;
-  return t;
-}
-
-void Bus::add_sample(Nanos latency, bool late) {
-  const std::int64_t r = std::max<std::int64_t>(latency.count(), 0);
-  if (!estimated_) {  // RFC 6298 2.2
-    srtt_ = r;
-    rttvar_ = r / 2;
-    estimated_ = true;
-  } else {  // 2.3: beta = 1/4, alpha = 1/8
-    const std::int64_t dev = r > srtt_ ? r - srtt_ : srtt_ - r;
-    rttvar_ = rttvar_ - rttvar_ / 4 + dev / 4;
-    srtt_ = srtt_ - srtt_ / 8 + r / 8;
-  }
-  // The recent longest latency: it decays by 1/256 a sample (a half-life of ~180 samples).
-  ceiling_ = std::max(r, ceiling_ - ceiling_ / 256);
-  backoff_ = 0;  // a fresh sample replaces the backed-off deadline (5.7)
-  histogram_.add(Nanos{r});
-  if (late) ++late_samples_;
-}
-
-void Bus::arm_quiet(std::uint8_t id, std::size_t request_bytes, std::size_t reply_params,
-                    Nanos send_end, bool sampleable, Nanos at_least) {
-  quiet_ =
-      Quiet{true, sampleable, clock_.now(), send_end, at_least, id, request_bytes, reply_params};
-}
-
-BusResult Bus::quiet_wait() {
-  quiet_.pending = false;
-  ++stats_.quiet_waits;
-  const std::size_t reply_bytes = kPacketOverhead + quiet_.reply_params;
-  // Without any sample the floor is only a guess, and a reply slower than it would come in the
-  // next request's window: listen for the longest deadline once.
-  auto quiet_for = [&] {
-    if (!estimated_) {
-      return std::max({kMaxDeadline, reply_floor(quiet_.id, quiet_.request_bytes, reply_bytes),
-                       quiet_.at_least});
-    }
-    // A deadline, or as long as replies have recently been seen to take if that is longer.
-    const Nanos floor = reply_floor(quiet_.id, quiet_.request_bytes, reply_bytes);
-    const Nanos longest = std::min(floor + Nanos{ceiling_}, std::max(floor, kMaxDeadline));
-    return std::max(
-        {reply_timeout(quiet_.id, quiet_.request_bytes, reply_bytes), longest, quiet_.at_least});
-  };
-  Nanos span = quiet_for();
-  // A late reply is a latency sample only if listening began while it could still be timed:
-  // within a deadline of giving up (not bytes that had sat in the buffer since).
-  bool may_sample = quiet_.sampleable && clock_.now() - quiet_.since <= span;
-  // A line that never goes quiet (a babbling device) must not stall the master for ever.
-  const Nanos give_up = quiet_.since + 2 * std::max(kMaxDeadline, span);
-  Nanos last = quiet_.since;
-  parser_.reset();
-  auto on_packet = [&](const StatusPacket& sp) {
-    ++stats_.late;
-    if (sp.id != quiet_.id || sp.param_count != quiet_.reply_params) return;
-    // Even when it cannot be told which attempt it answers, it shows how late replies come.
-    const Nanos since_last = clock_.now() - quiet_.send_end -
-                             hal::wire_time(reply_bytes, port_.baud()) -
-                             std::chrono::microseconds{return_delay_us(sp.id)};
-    ceiling_ = std::max(ceiling_, since_last.count());
-    if (may_sample) {
-      add_sample(since_last, true);
-      may_sample = false;
-      span = quiet_for();
-    }
-  };
-  for (;;) {
-    const Nanos until = std::min(last + span, give_up);
-    const auto n = port_.read(rx_, until);
-    if (!n) return port_failure(n.error());
-    if (*n == 0) break;
-    last = clock_.now();
-    stats_.bytes_received += *n;
-    stats_.late_bytes += *n;
-    parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
-    if (hal::reached(last, give_up)) break;
-  }
-  parser_.reset();
-  if (auto s = port_.flush_input(); !s) return port_failure(s.error());
-  return Reply{};
 }
 
 BusResult Bus::refuse() {
@@ -256,50 +148,35 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   return Reply{};
 }
 
-BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, bool may_sample) {
+BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out) {
   const std::uint8_t id = packet.id();
   const bool want_reply = expects_reply(id, packet.instruction());
-  if (quiet_.pending) {
-    // A reply to an earlier request may still come: wait it out (and count it) first.
-    if (auto r = quiet_wait(); !r) return r;
-  } else {
-    // Bytes still queued (noise, an unsolicited packet) must not be taken for the reply.
-    if (auto s = port_.flush_input(); !s) return port_failure(s.error());
-    parser_.reset();
-  }
+  // Bytes still queued (a late reply to an earlier request, noise) must not be taken for the
+  // reply to this one.
+  if (auto s = port_.flush_input(); !s) return port_failure(s.error());
+  parser_.reset();
 
   const Nanos t0 = clock_.now();
   if (auto r = send(packet); !r) return r;
   if (!want_reply && !options_.echo) return Reply{};
 
-  const std::uint32_t baud = port_.baud();
-  const Nanos send_end = std::max(clock_.now(), t0 + hal::wire_time(packet.size, baud));
-  last_send_end_ = send_end;
   const std::size_t reply_bytes = want_reply ? kPacketOverhead + out.size() : 0;
   const Nanos deadline = t0 + reply_timeout(id, packet.size, reply_bytes);
   std::size_t pending = 0;
   if (options_.echo) {
-    if (auto r = consume_echo(packet, deadline, pending); !r) {
-      if (r.error() == BusError::kCollision)
-        arm_quiet(id, packet.size, out.size(), send_end, true, Nanos{0});
-      return r;
-    }
+    if (auto r = consume_echo(packet, deadline, pending); !r) return r;
   }
   if (!want_reply) return Reply{};
 
   const std::uint64_t checksum_before = parser_.stats().checksum_errors;
-  enum class Got : std::uint8_t { kNothing, kGood, kWrongId } got = Got::kNothing;
-  bool bad_length = false;
+  enum class Got : std::uint8_t { kNothing, kGood, kWrongId, kBadLength } got = Got::kNothing;
   Reply reply{};
   auto on_packet = [&](const StatusPacket& sp) {
-    if (got != Got::kNothing) return;  // only the first acceptable packet is the reply
+    if (got != Got::kNothing) return;  // only the first packet is the reply
     if (sp.id != id) {
       got = Got::kWrongId;
     } else if (sp.param_count != out.size()) {
-      // Not the answer to this request (a late answer to another one from the same servo):
-      // skip it and keep listening.
-      ++stats_.wrong_lengths;
-      bad_length = true;
+      got = Got::kBadLength;
     } else {
       std::copy_n(sp.param_bytes.begin(), out.size(), out.begin());
       reply = Reply{sp.error, true};
@@ -315,27 +192,23 @@ BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, 
     parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
   }
   stats_.checksum_errors += parser_.stats().checksum_errors - checksum_before;
-  if (got == Got::kGood) {
-    ++stats_.packets_received;
-    if (may_sample) {
-      add_sample(clock_.now() - send_end - hal::wire_time(reply_bytes, baud) -
-                     std::chrono::microseconds{return_delay_us(id)},
-                 false);
-    }
-    return reply;
-  }
-  // Whatever this exchange's reply was, it may still be coming.
-  arm_quiet(id, packet.size, out.size(), send_end, true, Nanos{0});
-  if (got == Got::kWrongId) {
-    ++stats_.wrong_ids;
-    return fail(BusError::kWrongId);
+  switch (got) {
+    case Got::kGood:
+      ++stats_.packets_received;
+      return reply;
+    case Got::kWrongId:
+      ++stats_.wrong_ids;
+      return fail(BusError::kWrongId);
+    case Got::kBadLength:
+      return fail(BusError::kBadReply);
+    case Got::kNothing:
+      break;
   }
   if (parser_.in_packet()) {
     ++stats_.truncated;
     return fail(BusError::kTruncated);
   }
   if (parser_.stats().checksum_errors != checksum_before) return fail(BusError::kChecksum);
-  if (bad_length) return fail(BusError::kBadReply);
   ++stats_.timeouts;
   return fail(BusError::kTimeout);
 }
@@ -343,28 +216,13 @@ BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, 
 BusResult Bus::transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent) {
   const int attempts = 1 + (idempotent ? std::max(options_.retries, 0) : 0);
   BusResult r = fail(BusError::kTimeout);
-  Nanos first_send_end{0};
   for (int i = 0; i < attempts; ++i) {
     if (i > 0) ++stats_.retries;
-    r = transact_once(packet, out, i == 0);
-    if (i == 0) first_send_end = last_send_end_;
-    if (r) {
-      // The reply taken may have been an earlier attempt's, with this attempt's still to come
-      // about as late as that one came after the first request: wait that long and a deadline
-      // more for a quiet line.
-      if (i > 0) {
-        const Nanos now = clock_.now();
-        const Nanos d = reply_timeout(packet.id(), packet.size, kPacketOverhead + out.size());
-        arm_quiet(packet.id(), packet.size, out.size(), last_send_end_, false,
-                  now - first_send_end + d);
-      }
-      return r;
-    }
+    r = transact_once(packet, out);
+    if (r) return r;
     const BusError e = r.error();
     if (e == BusError::kPort || e == BusError::kPin || e == BusError::kRefused) return r;
   }
-  // Every attempt failed: the link may have become slower than the deadline (RFC 6298 5.5).
-  if (quiet_.pending) backoff_ = std::min(backoff_ + 1, kMaxBackoff);
   return r;
 }
 
@@ -402,9 +260,7 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     }
     return true;
   };
-  if (quiet_.pending) {
-    if (auto r = quiet_wait(); !r) return hits;
-  } else if (auto s = port_.flush_input(); !s) {
+  if (auto s = port_.flush_input(); !s) {
     (void)port_failure(s.error());
     return hits;
   }
@@ -429,24 +285,9 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     if (!listen_until(deadline, id)) return hits;
     if (!found[id]) ++stats_.timeouts;
   }
-  // Stragglers: listen until the line has been quiet for a reply time, so that no late PING
-  // reply is left to be taken for the answer to the READs below.
-  if (!ids.empty()) {
-    const Nanos span = reply_timeout(last, 0, kPacketOverhead);
-    const Nanos give_up = clock_.now() + 2 * std::max(kMaxDeadline, span);
-    Nanos until = clock_.now() + span;
-    for (;;) {
-      const auto n = port_.read(rx_, std::min(until, give_up));
-      if (!n) {
-        (void)port_failure(n.error());
-        return hits;
-      }
-      if (*n == 0) break;
-      stats_.bytes_received += *n;
-      parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
-      if (hal::reached(clock_.now(), give_up)) break;
-      until = clock_.now() + span;
-    }
+  // Stragglers: one more reply time after the last PING.
+  if (!ids.empty() && !listen_until(clock_.now() + reply_timeout(last, 0, kPacketOverhead), last)) {
+    return hits;
   }
   for (const std::uint8_t id : ids) {
     if (id > kMaxId || !found[id]) continue;
