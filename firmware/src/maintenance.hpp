@@ -14,8 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "snake3/core/result.hpp"
 #include "snake3/dxl/bus.hpp"
-#include "snake3/hal/result.hpp"
 #include "snake3/hal/serial_port.hpp"
 
 namespace snake3::app {
