@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI's cross block (issue 6), called from .ci/run after the host jobs (it needs the host
+# CI's cross block, called from .ci/run after the host jobs (it needs the host
 # build's build/bin/dxl-sim): the Mini2440 build with Debian's armel toolchain, under qemu-arm.
 # Cross toolchain + qemu installed when missing, armel sysroot built or reused (keyed by its
 # package list, under ~/.cache/snake3), cross build, ARMv4T instruction check of our objects,

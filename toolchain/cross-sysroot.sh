@@ -9,7 +9,7 @@
 # reuses the sysroot in about a second; a changed one builds a new sysroot (about 15 s with
 # mmdebstrap's extract variant; it unpacks packages, it runs no maintainer scripts).
 #
-# Two fixes after mmdebstrap (docs: /work/shared/reference/arm9-cross.md):
+# Two fixes after mmdebstrap:
 #  1. rm -rf DIR/dev/*: mmdebstrap as root makes real device nodes; under `qemu-arm -L DIR`
 #     /dev/ptmx would then resolve into the sysroot and posix_openpt() fails (ENODEV).
 #  2. absolute symlinks become relative (libm.so -> /lib/arm-linux-gnueabi/libm.so.6 and the

@@ -1,5 +1,5 @@
 # drivers/dynamixel: Dynamixel Protocol 1.0 codec, AX-12 control table, bus master (target
-# snake3_dynamixel). Depends on the hal interfaces only, never on a backend (STYLE.md).
+# snake3_dynamixel). Depends on the hal interfaces only, never on a backend.
 add_library(snake3_dynamixel STATIC
   src/ax12.cpp
   src/bus.cpp

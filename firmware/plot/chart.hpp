@@ -1,5 +1,5 @@
 #pragma once
-// Small PNG charts drawn with cairo, for people: `snake3 plan --plot FILE.png` (issue 4).
+// Small PNG charts drawn with cairo, for people: `snake3 plan --plot FILE.png`.
 //
 // A Figure is a title and a column of panels sharing the page width. A LinePanel plots series
 // over a common x, with dashed reference lines (limits) and a legend outside the plot area so it

@@ -1,5 +1,5 @@
 #pragma once
-// Exit codes of build/bin/snake3: a contract scripts rely on (issue 5). Keep them exactly.
+// Exit codes of build/bin/snake3: a contract scripts rely on. Keep them exactly.
 namespace snake3::app {
 
 enum ExitCode : int {

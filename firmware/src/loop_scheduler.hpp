@@ -1,10 +1,10 @@
 #pragma once
-// Fixed-rate scheduling of the gait loop on an injected hal::Clock (STYLE.md habit 2).
+// Fixed-rate scheduling of the gait loop on an injected hal::Clock.
 //
 // Tick k is scheduled at t0 + k * period on the monotonic line: absolute deadlines, so the rate
 // never drifts however long a tick takes. A tick "misses its deadline" when its work ends after
 // the next tick's scheduled start. A run of more than `missed_deadline_budget` consecutive
-// misses is a fault (issue 5, "Faults"). When a tick overruns by whole periods, the skipped
+// misses is a fault. When a tick overruns by whole periods, the skipped
 // slots are not replayed back to back (that would jerk the trajectory, which is sampled at the
 // scheduled time): the schedule jumps to the slot now in progress and each skipped slot counts
 // as a miss. Nothing here allocates or throws: it runs inside the tick.

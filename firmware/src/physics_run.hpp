@@ -1,5 +1,5 @@
 #pragma once
-// sim.backend: physics in `snake3 run --sim` (issue 7): the body's centre of mass as telemetry
+// sim.backend: physics in `snake3 run --sim`: the body's centre of mass as telemetry
 // columns, and the travel line of the run summary. Both are empty on the simple backend, on a
 // port, and in a build without MuJoCo.
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// The conformance vectors of reference/dynamixel-protocol1.md as a table, and the checks that
+// The conformance vectors of docs/protocol.md as a table, and the checks that
 // use them: the encoder and the parser byte for byte (no I/O), and a run over any
 // hal::SerialPort + hal::Clock pair: this suite's scripted golden servo, the in-process virtual
 // bus of sim_bus, a dxl-sim pty, or a real chain (label hil).

@@ -1,4 +1,4 @@
-// Every vector of reference/dynamixel-protocol1.md, byte for byte: the encoder, the parser,
+// Every vector of docs/protocol.md, byte for byte: the encoder, the parser,
 // and the whole bus master over a port whose far end is a golden servo answering with the
 // vectors' replies (label conformance).
 #include <gtest/gtest.h>

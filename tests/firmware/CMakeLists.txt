@@ -1,5 +1,5 @@
 snake3_add_gtest(test_cli SOURCES test_cli.cpp LIBS snake3_app LABELS unit)
-# Firmware runtime (issue 5). The pure units compile their one source straight in, so their
+# Firmware runtime. The pure units compile their one source straight in, so their
 # tests build even while the modules the whole app links are half done.
 set(FW_SRC ${PROJECT_SOURCE_DIR}/firmware/src)
 snake3_add_gtest(test_loop_scheduler SOURCES test_loop_scheduler.cpp ${FW_SRC}/loop_scheduler.cpp
@@ -45,7 +45,7 @@ target_compile_definitions(test_supervision_sim PRIVATE SNAKE3_SOURCE_DIR="${PRO
 snake3_add_gtest(test_outputs_sim SOURCES test_outputs_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_outputs_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# The runtime on the physics-backed virtual bus (issue 7; only with MuJoCo).
+# The runtime on the physics-backed virtual bus (only with MuJoCo).
 if(TARGET snake3_physics_bus)
   snake3_add_gtest(test_physics_run SOURCES test_physics_run.cpp
     LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)

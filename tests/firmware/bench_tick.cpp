@@ -1,11 +1,11 @@
-// Benchmarks of the gait loop (issue 5):
+// Benchmarks of the gait loop:
 //  - BM_TickCpuWithoutIo: one tick's CPU without I/O: the trajectory sample, the goal and speed
 //    conversion and SYNC_WRITE encoding for eight servos, eight READ(36, 6) request encodings,
 //    and parsing the eight 12-byte replies with the driver's streaming parser.
 //  - BM_FullFeedbackLoopRateOverPty: the runtime itself (Robot::tick) against
 //    `dxl-sim --wire-timing` at 1 Mbps over a pty, full feedback forced, the loop asked for
 //    1000 Hz so that only the bus limits it; the counter `loop_hz` is the achieved rate, to set
-//    against the wire-time limit of reference/dynamixel-protocol1.md (one SYNC_WRITE + eight
+//    against the wire-time limit of docs/protocol.md (one SYNC_WRITE + eight
 //    reads = ~2.24 ms with return delay 0, ~446 Hz).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>

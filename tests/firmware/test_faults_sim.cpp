@@ -1,6 +1,6 @@
 // Every fault of the virtual bus's fault list (sim_bus chain_config.hpp: silent, stuck, alarm
 // overload/overheat/voltage, vanish, drop, corrupt, delay) and the missed-deadline budget end as
-// issue 5 says: the loop stops commanding new motion within two ticks, applies the policy
+// the fault rules say: the loop stops commanding new motion within two ticks, applies the policy
 // (hold: healthy servos keep the last pose with torque on; relax: torque off on all), names the
 // servo, the fault and the time, writes the telemetry whole, and exits 3. Nothing hangs.
 #include <gtest/gtest.h>

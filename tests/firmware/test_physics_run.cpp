@@ -1,4 +1,4 @@
-// The firmware runtime on the physics-backed virtual bus (issue 7), in-process: the connection
+// The firmware runtime on the physics-backed virtual bus, in-process: the connection
 // `snake3 run --sim` builds for sim.backend: physics, the Robot of the firmware, unchanged. The
 // telemetry carries the body's CoM path (com_x_m, com_z_m after late_us) and it moves head first
 // (+x); the same run twice gives the same telemetry; a gait the planner refuses for torque, run
@@ -28,7 +28,7 @@ using testing::sim_options;
 using testing::temp_csv;
 
 constexpr int kJoints = 8;
-// The AX-12's Overload bit of the error byte (reference dynamixel-protocol1.md, "Error byte").
+// The AX-12's Overload bit of the error byte (docs/protocol.md, "Error byte").
 constexpr std::uint8_t kOverloadBit = 0x20;
 
 struct PhysicsRun {

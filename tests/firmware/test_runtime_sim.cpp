@@ -244,7 +244,7 @@ TEST(RuntimeSim, TheTickNeitherAllocatesNorThrows) {
 }
 
 #if defined(SNAKE3_HAVE_PHYSICS)
-// sim.backend: physics (issue 7): the CoM columns are sampled inside the tick, from the MuJoCo
+// sim.backend: physics: the CoM columns are sampled inside the tick, from the MuJoCo
 // world (its kinematics on its own buffers): still no allocation. The world steps inside the
 // simulated port and clock, below the firmware, like the rest of the simulator.
 TEST(RuntimeSim, TheTickOnThePhysicsBackendWithTheCoMColumnsNeitherAllocatesNorThrows) {

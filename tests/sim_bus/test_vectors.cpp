@@ -1,4 +1,4 @@
-// The published conformance vectors of dynamixel-protocol1.md, byte for byte, against the servo
+// The published conformance vectors of docs/protocol.md, byte for byte, against the servo
 // model through the in-process port.
 #include <gtest/gtest.h>
 

@@ -31,7 +31,7 @@ enum class Profile { kPaper, kContinuous };  // eq. 49 | constant wave speed wit
 enum class OnFault { kHold, kRelax };        // what the loop does with the servos on a fault
 enum class Feedback { kFull, kRoundRobin };  // read every servo each tick, or one a tick
 enum class SimBackend { kSimple, kPhysics };
-// Three or more supports at once make the load split statically indeterminate (issue 4):
+// Three or more supports at once make the load split statically indeterminate:
 // the paper's two outermost supports, or the least-squares split over all of them.
 enum class SupportRule { kOutermost, kMinimumNorm };
 

@@ -1,5 +1,5 @@
 #pragma once
-// The monotonic clock: the seam through which time is injected (STYLE.md habit 2).
+// The monotonic clock: the seam through which time is injected.
 // LinuxClock reads CLOCK_MONOTONIC; sim_bus's SimClock is stepped by the simulation so whole
 // runs are deterministic and faster than real time.
 #include <chrono>
@@ -26,7 +26,7 @@ class Clock {
 }
 
 // Wire time of `bytes` bytes at `baud` bits per second, 8N1 = 10 bit times a byte
-// (reference: dynamixel-protocol1.md, "Packets"). Rounded up to whole nanoseconds.
+// (docs/protocol.md, "Packets"). Rounded up to whole nanoseconds.
 [[nodiscard]] constexpr Nanos wire_time(std::uint64_t bytes, std::uint32_t baud) {
   if (baud == 0) return Nanos{0};
   const std::uint64_t bits = bytes * 10U;

@@ -37,7 +37,7 @@ struct ServoOptions {
   // Some AX-12 firmware turns torque on when Goal Position is written. Off by default (not in
   // the reference).
   bool goal_write_enables_torque = false;
-  // The horn is moved by the outside world whatever the torque (a physics backend, issue 7):
+  // The horn is moved by the outside world whatever the torque (a physics backend):
   // step() moves the position by the imposed velocity (LoadModel::back_drive) and only the
   // internal reference still approaches the goal at the moving speed, for the backend's servo
   // law to track.

@@ -1,6 +1,6 @@
 #pragma once
 // The simulator's own AX-12 control table, written from
-// /work/shared/reference/dynamixel-protocol1.md apart from the driver's
+// docs/protocol.md apart from the driver's
 // (drivers/dynamixel/control_table.hpp), so that a mistake shared by the two cannot hide: the
 // conformance vectors check each side against the manual.
 #include <array>

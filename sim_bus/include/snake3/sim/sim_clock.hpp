@@ -1,5 +1,5 @@
 #pragma once
-// Simulated time (STYLE.md habit 2, PX4-style lockstep): starts at 0 and moves only when someone
+// Simulated time (PX4-style lockstep): starts at 0 and moves only when someone
 // sleeps on it (or a simulated port waits for bytes). Every advance calls the observer, which
 // VirtualBus sets to step its chain, so motion, alarms and faults are functions of simulated time.
 #include <functional>

@@ -1,7 +1,7 @@
 #pragma once
 // The AX-12 / AX-12A control table (model number 12) as one constexpr description
-// (STYLE.md habit 4), used by the driver's range checks, the typed servo view and the docs.
-// Source: reference/dynamixel-protocol1.md, "Control table". EEPROM is 0..18, RAM 24..49;
+//, used by the driver's range checks, the typed servo view and the docs.
+// Source: docs/protocol.md, "Control table". EEPROM is 0..18, RAM 24..49;
 // 10, 19 and 45 are reserved and 20..23 are calibration, so they have no entry here.
 #include <array>
 #include <cstdint>

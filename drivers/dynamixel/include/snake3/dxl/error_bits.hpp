@@ -1,6 +1,6 @@
 #pragma once
 // The status packet's error byte, decoded into its seven named bits (all of them, never only
-// the first). Source: reference/dynamixel-protocol1.md, "Error byte".
+// the first). Source: docs/protocol.md, "Error byte".
 #include <cstdint>
 #include <string>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Protocol 1.0 instruction packets, encoded into fixed buffers: no heap per packet
-// (STYLE.md habit 5). Framing only, no I/O. Source: reference/dynamixel-protocol1.md.
+//. Framing only, no I/O. Source: docs/protocol.md.
 //
 //   FF FF ID LEN INST P1..PN CK,   LEN = N + 2,   CK = ~(ID + LEN + INST + sum P) & 0xFF
 #include <array>

@@ -1,6 +1,6 @@
 #pragma once
-// AX-12 unit conversions: the one place raw register units meet SI (STYLE.md habit 9).
-// Source: reference/dynamixel-protocol1.md, "Units" and "Timing".
+// AX-12 unit conversions: the one place raw register units meet SI.
+// Source: docs/protocol.md, "Units" and "Timing".
 //
 // Sign convention: positive angles and speeds are counter-clockwise (CCW), the direction in
 // which Present Position grows; bit 10 of Present Speed / Present Load set means CW, so it is

@@ -1,5 +1,5 @@
 #pragma once
-// The physics backend behind the virtual servo bus (issue 7): a sim::LoadModel that owns the
+// The physics backend behind the virtual servo bus: a sim::LoadModel that owns the
 // MuJoCo world of the worm. Goals written over the (virtual) wire move the simulated body; the
 // servos' present position, speed and load come back from the physics.
 //
