@@ -1,6 +1,7 @@
 #include "connection.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -69,7 +70,12 @@ std::unique_ptr<config::Config> load_config_from_flags(const ConnectionFlags& f,
     std::fprintf(stderr, "snake3: %s\n", r.error().describe().c_str());
     return nullptr;
   }
-  return std::make_unique<config::Config>(std::move(r).value());
+  auto cfg = std::make_unique<config::Config>(std::move(r).value());
+  if (!cfg->defaulted_sections.empty()) {
+    spdlog::info("{}: no {} section; using the schema's defaults (docs/architecture.md)", f.config,
+                 fmt::join(cfg->defaulted_sections, ", "));
+  }
+  return cfg;
 }
 
 Connection::~Connection() = default;

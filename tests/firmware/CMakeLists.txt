@@ -73,6 +73,11 @@ snake3_add_gtest(test_port_open SOURCES test_port_open.cpp LABELS integration TI
 target_compile_definitions(test_port_open PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
 add_dependencies(test_port_open snake3 dxl-sim)
+# The start-up log names the configuration sections that took the schema's defaults.
+snake3_add_gtest(test_config_log SOURCES test_config_log.cpp LABELS integration TIMEOUT 120)
+target_compile_definitions(test_config_log PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SNAKE3_BIN="$<TARGET_FILE:snake3>")
+add_dependencies(test_config_log snake3)
 # Start-up time and memory of a run against its length (the planner's bounded check).
 snake3_add_benchmark(bench_startup SOURCES bench_startup.cpp LIBS snake3_app snake3_sim_bus)
 if(TARGET bench_startup)
