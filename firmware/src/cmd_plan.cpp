@@ -117,6 +117,7 @@ int run_plan(const PlanFlags& flags) {
     }
     std::printf("plot: %s\n", png->c_str());
 #else
+    (void)png;
     (void)plot_joints_given;
     std::fprintf(stderr,
                  "snake3 plan: --plot: this build has no plots (configured with "
