@@ -226,7 +226,7 @@ void TelemetryWriter::writer_main() {
     if (!failed()) {
       const std::size_t n = write_all(c.bytes.data(), c.used);
       if (n == c.used) {
-        rows_written_.fetch_add(c.rows, std::memory_order_relaxed);
+        rows_written_.fetch_add(static_cast<std::uint32_t>(c.rows), std::memory_order_relaxed);
         file_bytes_ += n;
       } else {
         // A short write (a full disk, a size limit) may end inside a row: cut the file back to
@@ -235,7 +235,7 @@ void TelemetryWriter::writer_main() {
         std::size_t keep = n;
         while (keep > 0 && begin[keep - 1] != '\n') --keep;
         if (keep < n && owns_fd_) (void)::ftruncate(fd_, static_cast<off_t>(file_bytes_ + keep));
-        rows_written_.fetch_add(static_cast<std::int64_t>(std::count(begin, begin + keep, '\n')),
+        rows_written_.fetch_add(static_cast<std::uint32_t>(std::count(begin, begin + keep, '\n')),
                                 std::memory_order_relaxed);
         file_bytes_ += keep;
       }

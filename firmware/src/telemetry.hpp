@@ -135,7 +135,9 @@ class TelemetryWriter {
   std::int64_t dropped_ = 0;
   std::atomic<bool> write_failed_{false};
   std::atomic<int> write_errno_{0};
-  std::atomic<std::int64_t> rows_written_{0};
+  // 32 bits: the ARM920T has no lock-free 64-bit atomic (it would need libatomic). At the
+  // loop's highest rate (1 kHz) it wraps after 49 days, hundreds of GB of telemetry.
+  std::atomic<std::uint32_t> rows_written_{0};
   std::uint64_t file_bytes_ = 0;  // the header and the whole rows in the file (writer thread)
   bool closed_ = false;
   std::thread writer_;
