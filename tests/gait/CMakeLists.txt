@@ -11,6 +11,7 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 snake3_add_gtest(test_gait_locomotion SOURCES test_locomotion.cpp LIBS snake3_gait LABELS unit)
 snake3_add_gtest(test_gait_plan SOURCES test_plan.cpp LIBS snake3_gait LABELS unit)
-snake3_add_gtest(test_gait_check SOURCES test_check.cpp LIBS snake3_gait LABELS unit)
+# The brute-force comparison takes minutes under qemu-arm (the cross suite).
+snake3_add_gtest(test_gait_check SOURCES test_check.cpp LIBS snake3_gait LABELS unit TIMEOUT 900)
 snake3_add_gtest(test_gait_no_alloc SOURCES test_no_alloc.cpp LIBS snake3_gait LABELS unit)
 snake3_add_benchmark(bench_gait SOURCES bench_gait.cpp LIBS snake3_gait)
