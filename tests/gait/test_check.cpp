@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <numbers>
 #include <vector>
 
@@ -95,6 +96,9 @@ TEST(CheckStep, FollowsTheFastestMotion) {
 // missed at 1 m/s and a 0.2 s ramp), and at 3 m/s the body slides on all its supports and its
 // torque depends on the integration step itself.
 TEST(CheckStep, NoPeakSkipped) {
+  // A brute force 16 times finer than the check: minutes under qemu-arm's soft-float emulation
+  // (the cross suite); the host and sanitizer suites run it.
+  if (std::getenv("SNAKE3_UNDER_QEMU") != nullptr) GTEST_SKIP() << "too slow under emulation";
   const RobotParams r = fum_robot();
   for (double v : {0.05, 0.5, 1.0, 3.0}) {
     for (double ramp : {0.2, 2.0}) {
