@@ -47,6 +47,7 @@ struct RunSummary {
   double bus_us_per_tick_max = 0;
   double bus_budget_us = 0;  // nominal wire time a tick needs (start-up estimate)
   double period_us = 0;
+  std::int64_t plan_samples_checked = 0;  // the start-up plan check's work (bounded by the gait)
   int servos_read_per_tick = 0;
   std::string telemetry_path;
   std::int64_t telemetry_rows = 0;

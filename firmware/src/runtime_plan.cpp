@@ -80,6 +80,7 @@ StartupStatus Robot::plan_gait() {
     spdlog::warn("--no-plan-check: the planner refuses this gait ({}); running it anyway",
                  config::describe(*c.violation));
   }
+  summary_.plan_samples_checked = static_cast<std::int64_t>(c.samples);
   predicted_peak_nm_.assign(joints_.size(), 0.0);
   for (std::size_t j = 0; j < joints_.size() && j < c.peaks.size(); ++j) {
     predicted_peak_nm_[j] = c.peaks[j].torque_nm;

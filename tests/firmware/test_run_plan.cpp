@@ -4,11 +4,12 @@
 // run of 10^6 s plans like one of 20 s.
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
 #include "sim_fixture.hpp"
+#include "snake3/gait/plan.hpp"
 #include "snake3/hal/direction_pin.hpp"
 #include "src/exit_codes.hpp"
 
@@ -79,16 +80,27 @@ TEST(RunPlan, RefusalsComeBeforeTheBus) {
 }
 
 // The plan of a long run does the same bounded work as a short one and keeps no samples: the
-// loop samples the trajectory each tick, up to the run's end.
+// loop samples the trajectory each tick, up to the run's end. The work is counted in samples (a
+// wall-clock bound fails on a loaded host or under an emulator, where it proves nothing).
 TEST(RunPlan, LongRunsPlanInBoundedWork) {
+  // Two ramps of kSamplesPerRamp and at most kMaxSettlePeriods + 1 wave periods at the check
+  // rate (the FUM gait's period is 1 s; 200 Hz is the finest it needs).
+  const std::int64_t bound = 2 * gait::kSamplesPerRamp + 2 * 200 * 2 +
+                             (gait::kMaxSettlePeriods + 1) * 200 * 2;
+  std::int64_t first = 0;
   for (double d : {20.0, 3600.0, 1e6}) {
     sim::VirtualBus vb(chain_1_to_8());
     hal::NoDirectionPin pin;
     Robot robot(vb.port(), vb.clock(), pin, fum_config(), sim_options(d));
-    const auto t0 = std::chrono::steady_clock::now();
     ASSERT_TRUE(robot.plan_gait()) << d;
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_LT(s, 2.0) << d;  // a few thousand samples, whatever the run's length
+    const std::int64_t samples = robot.summary().plan_samples_checked;
+    EXPECT_GT(samples, 1000) << d;
+    EXPECT_LT(samples, bound) << d;  // a few thousand samples, whatever the run's length
+    if (first == 0) {
+      first = samples;
+    } else {
+      EXPECT_LT(samples, 2 * first) << d << ": a longer run checks no more than a short one";
+    }
     ASSERT_NE(robot.trajectory(), nullptr);
     EXPECT_EQ(robot.trajectory()->end_time_s(), d);
     EXPECT_GT(robot.summary().joints[3].peak_predicted_torque_nm, 0.5);
