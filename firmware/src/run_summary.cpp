@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <chrono>
 #include <numbers>
 
 namespace snake3::app {
@@ -27,9 +28,17 @@ std::string format_summary(const RunSummary& s, const std::vector<dxl::JointMap>
       s.servos_read_per_tick, joints.size());
   o += fmt::format(
       "packets         {} sent, {} replies; {} timeouts, {} checksum errors, {} retries, "
-      "{} wrong IDs, {} truncated\n",
+      "{} wrong IDs, {} truncated, {} late, {} of the wrong length\n",
       s.bus.packets_sent, s.bus.packets_received, s.bus.timeouts, s.bus.checksum_errors,
-      s.bus.retries, s.bus.wrong_ids, s.bus.truncated);
+      s.bus.retries, s.bus.wrong_ids, s.bus.truncated, s.bus.late, s.bus.wrong_lengths);
+  if (s.link.samples > 0) {
+    o += fmt::format(
+        "link            reply latency median {:.0f} us, p99 {:.0f} us over {} replies; "
+        "feedback deadline {:.0f} us (floor {:.0f} us), {} quiet waits\n",
+        std::chrono::duration<double, std::micro>(s.link.latency_median).count(),
+        std::chrono::duration<double, std::micro>(s.link.latency_p99).count(), s.link.samples,
+        s.feedback_deadline_us, s.feedback_floor_us, s.bus.quiet_waits);
+  }
   o += fmt::format("start-up        {} EEPROM register writes\n", s.eeprom_writes);
   o += "joint  id  peak goal          peak predicted torque  peak measured load  tracking\n";
   for (std::size_t j = 0; j < s.joints.size() && j < joints.size(); ++j) {

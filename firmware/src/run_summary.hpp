@@ -49,6 +49,10 @@ struct RunSummary {
   double period_us = 0;
   std::int64_t plan_samples_checked = 0;  // the start-up plan check's work (bounded by the gait)
   int servos_read_per_tick = 0;
+  // What the bus learnt of the link's reply timing, and a feedback read's deadline at the end.
+  dxl::LinkTiming link{};
+  double feedback_deadline_us = 0;
+  double feedback_floor_us = 0;
   std::string telemetry_path;
   std::int64_t telemetry_rows = 0;
   std::int64_t telemetry_dropped = 0;

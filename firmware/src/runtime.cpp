@@ -185,6 +185,11 @@ int Robot::finish() {
   summary_.bus_us_per_tick_mean =
       summary_.ticks > 0 ? micros(sched_.total_busy()) / static_cast<double>(summary_.ticks) : 0;
   summary_.bus = bus_.stats();
+  summary_.link = bus_.link_timing();
+  if (!joints_.empty()) {
+    summary_.feedback_deadline_us = micros(bus_.reply_timeout(joints_.front().id, 8, 12));
+    summary_.feedback_floor_us = micros(bus_.reply_floor(joints_.front().id, 8, 12));
+  }
   summary_.parser_checksum_errors = bus_.parser_stats().checksum_errors;
   if (fault) {
     summary_.outcome = "fault";

@@ -178,6 +178,8 @@ class Robot {
   int reads_per_tick_ = 0;
   int rr_next_ = 0;
   int torque_reads_per_tick_ = 1;
+  int torque_every_ticks_ = 1;  // Torque Enable reads on one tick in this many
+  int torque_tick_ = 0;
   int torque_rr_next_ = 0;
   // Tracking supervision: what the servo's lag explains of |present - goal| this tick.
   double tracking_lag_s_ = 0;

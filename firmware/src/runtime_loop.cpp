@@ -69,18 +69,30 @@ StartupStatus Robot::begin_loop() {
   }
   approach_s_ = worst / approach_radps;
 
-  // Wire budget at the configured baud and return delay; round-robin when full feedback does
-  // not fit the period.
+  // Wire budget at the configured baud and return delay, plus the reply latency the bus has
+  // measured on this link at start-up (a pty or a USB adapter answers milliseconds later than
+  // a bare servo); round-robin when full feedback does not fit the period.
   const auto baud =
       port_.baud() != 0 ? port_.baud() : static_cast<std::uint32_t>(cfg_.bus.baud_bps);
   const auto rd_us = static_cast<std::uint32_t>(cfg_.bus.return_delay_us);
   const hal::Nanos period = sched_.period();
   const auto allowed = duration_cast<hal::Nanos>(period * kBusShareOfPeriod);
-  // Torque Enable of every servo, round-robin: each one within kTorqueCheckPeriodS.
-  torque_reads_per_tick_ = std::clamp(
-      static_cast<int>(std::ceil(n_ / (cfg_.loop.rate_hz * kTorqueCheckPeriodS))), 1, n_);
-  const hal::Nanos torque_wire = torque_reads_per_tick_ * dxl::torque_read_wire_time(baud, rd_us);
-  auto wire = [&](int reads) { return dxl::tick_wire_time(n_, reads, baud, rd_us) + torque_wire; };
+  const dxl::LinkTiming link = bus_.link_timing();
+  // What one reply costs beyond its wire time and return delay: the smoothed latency and two
+  // variations (about the 95th percentile of a steady link), nothing before any sample.
+  const hal::Nanos latency = link.samples > 0 ? link.smoothed + 2 * link.variation : hal::Nanos{0};
+  // Torque Enable of every servo, round-robin: each one within kTorqueCheckPeriodS, as one
+  // read every torque_every_ticks_ ticks when the rate allows (fewer reads in each tick).
+  const double torque_reads_needed = n_ / (cfg_.loop.rate_hz * kTorqueCheckPeriodS);
+  torque_reads_per_tick_ =
+      std::clamp(static_cast<int>(std::ceil(torque_reads_needed)), 1, std::max(n_, 1));
+  torque_every_ticks_ =
+      torque_reads_needed < 1.0 ? std::max(1, static_cast<int>(1.0 / torque_reads_needed)) : 1;
+  const hal::Nanos torque_wire =
+      torque_reads_per_tick_ * (dxl::torque_read_wire_time(baud, rd_us) + latency);
+  auto wire = [&](int reads) {
+    return dxl::tick_wire_time(n_, reads, baud, rd_us) + reads * latency + torque_wire;
+  };
   reads_per_tick_ = n_;
   if (cfg_.loop.feedback == config::Feedback::kRoundRobin) reads_per_tick_ = 1;
   while (opt_.adapt_feedback && reads_per_tick_ > 1 && wire(reads_per_tick_) > allowed) {
@@ -92,17 +104,33 @@ StartupStatus Robot::begin_loop() {
   // plus the time its feedback takes on the wire; a second period covers wake-up jitter.
   tracking_lag_s_ = 2.0 * seconds(period) + micros(wire(reads_per_tick_)) * 1e-6;
   summary_.servos_read_per_tick = reads_per_tick_;
+  if (!joints_.empty()) {
+    const std::uint8_t id = joints_.front().id;
+    summary_.feedback_deadline_us = micros(bus_.reply_timeout(id, 8, 12));
+    summary_.feedback_floor_us = micros(bus_.reply_floor(id, 8, 12));
+  }
+  if (link.samples > 0) {
+    spdlog::info(
+        "link: reply latency median {:.0f} us, p99 {:.0f} us over {} replies (beyond wire "
+        "time and return delay); a feedback read's deadline {:.0f} us (floor {:.0f} us)",
+        micros(link.latency_median), micros(link.latency_p99), link.samples,
+        summary_.feedback_deadline_us, summary_.feedback_floor_us);
+  }
   if (reads_per_tick_ < n_ && cfg_.loop.feedback == config::Feedback::kFull) {
     spdlog::warn(
-        "full feedback needs {:.0f} us of wire a tick at {} bps (return delay {} us), more "
-        "than {:.0f}% of the {:.0f} us period: reading {} of {} servos a tick, round-robin",
-        micros(full), baud, rd_us, kBusShareOfPeriod * 100, micros(period), reads_per_tick_, n_);
+        "full feedback needs {:.0f} us of wire a tick at {} bps (return delay {} us, measured "
+        "latency {:.0f} us a reply), more than {:.0f}% of the {:.0f} us period: reading {} of "
+        "{} servos a tick, round-robin (each servo every {:.0f} ms)",
+        micros(full), baud, rd_us, micros(latency), kBusShareOfPeriod * 100, micros(period),
+        reads_per_tick_, n_,
+        seconds(period) * 1e3 * std::ceil(static_cast<double>(n_) / reads_per_tick_));
   } else {
     spdlog::info(
-        "wire budget: {:.0f} us a tick ({} reads, {} Torque Enable) of the {:.0f} us period at "
-        "{} bps, return delay {} us{}",
-        summary_.bus_budget_us, reads_per_tick_, torque_reads_per_tick_, micros(period), baud,
-        rd_us, reads_per_tick_ < n_ ? " (round-robin feedback)" : "");
+        "wire budget: {:.0f} us a tick ({} reads, {} Torque Enable every {} tick{}) of the "
+        "{:.0f} us period at {} bps, return delay {} us{}",
+        summary_.bus_budget_us, reads_per_tick_, torque_reads_per_tick_, torque_every_ticks_,
+        torque_every_ticks_ == 1 ? "" : "s", micros(period), baud, rd_us,
+        reads_per_tick_ < n_ ? " (round-robin feedback)" : "");
   }
 
   if (opt_.realtime_priority) {
@@ -232,6 +260,8 @@ void Robot::read_feedback(double t_s) {
 }
 
 void Robot::check_torque(double t_s) {
+  if (++torque_tick_ < torque_every_ticks_) return;
+  torque_tick_ = 0;
   for (int r = 0; r < torque_reads_per_tick_; ++r) {
     const int j = torque_rr_next_;
     torque_rr_next_ = (torque_rr_next_ + 1) % n_;

@@ -17,6 +17,7 @@ snake3_add_gtest(test_dxl_control_table SOURCES test_control_table.cpp LIBS snak
                  LABELS unit)
 snake3_add_gtest(test_dxl_units SOURCES test_units.cpp LIBS snake3_dynamixel LABELS unit)
 snake3_add_gtest(test_dxl_bus SOURCES test_bus.cpp LIBS snake3_dynamixel LABELS unit)
+snake3_add_gtest(test_dxl_bus_timing SOURCES test_bus_timing.cpp LIBS snake3_dynamixel LABELS unit)
 snake3_add_gtest(test_dxl_ax12 SOURCES test_ax12.cpp LIBS snake3_dynamixel LABELS unit)
 snake3_add_gtest(test_dxl_conformance SOURCES test_conformance.cpp LIBS snake3_conformance_suite
                  LABELS conformance)

@@ -1,10 +1,14 @@
-// Google Benchmark: encoding the per-tick SYNC_WRITE (goal + speed to 8 servos) and parsing a
-// stream of status packets (READ replies of position, speed and load).
+// Google Benchmark: encoding the per-tick SYNC_WRITE (goal + speed to 8 servos), parsing a
+// stream of status packets (READ replies of position, speed and load), and one whole
+// Bus::read transaction of 2 bytes on an in-memory port (the driver's own cost: encoding, the
+// port calls, the deadline, the parse, the latency estimate; no system call).
 #include <benchmark/benchmark.h>
 
 #include <array>
 #include <vector>
 
+#include "scripted_port.hpp"
+#include "snake3/dxl/bus.hpp"
 #include "snake3/dxl/packet.hpp"
 #include "snake3/dxl/status_parser.hpp"
 #include "snake3/dxl/units.hpp"
@@ -52,7 +56,29 @@ void BM_ParseStatusStream(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(stream.size()));
 }
 
+void BM_BusRead2(benchmark::State& state) {
+  // One AX-12 answering at once on an in-memory line (the test double of the bus tests).
+  snake3::testing::FakeClock clock;
+  snake3::testing::InMemoryServoPort port{clock};
+  snake3::hal::NoDirectionPin pin;
+  if (!port.open("memory", 1'000'000)) {
+    state.SkipWithError("open");
+    return;
+  }
+  Bus bus(port, clock, pin);
+  std::array<std::uint8_t, 2> out{};
+  std::uint64_t ok = 0;
+  for (auto _ : state) {
+    auto r = bus.read(1, 36, out);
+    ok += r && out[0] == 0x10 + 36 ? 1 : 0;
+    benchmark::DoNotOptimize(ok);
+  }
+  if (ok != static_cast<std::uint64_t>(state.iterations())) state.SkipWithError("a read failed");
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
 }  // namespace
 
+BENCHMARK(BM_BusRead2);
 BENCHMARK(BM_EncodeSyncWrite8GoalSpeed);
 BENCHMARK(BM_ParseStatusStream);

@@ -63,11 +63,12 @@ TEST_F(BusTest, AnAbsentServoCostsTheComputedTimeoutNotTensOfMilliseconds) {
   Bus bus = make();
   bus.set_return_delay(9, 0);
   port.then_silence();
+  const auto timeout = bus.reply_timeout(9, 6, 6);
   const auto t0 = clock.now();
   const auto r = bus.ping(9);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error(), BusError::kTimeout);
-  EXPECT_EQ(clock.now() - t0, bus.reply_timeout(9, 6, 6));
+  EXPECT_EQ(clock.now() - t0, timeout);
   EXPECT_EQ(clock.now() - t0, 620us);
   EXPECT_EQ(bus.stats().timeouts, 1U);
 }

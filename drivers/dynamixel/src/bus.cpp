@@ -38,7 +38,8 @@ Bus::Bus(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, BusOp
   // A real direction pin may only go back to RX once the last stop bit has left; with an
   // auto-direction adapter the drain would only cost a system call (and, on old kernels, a
   // jiffy of sleep), so it is skipped unless asked for.
-  if (pin_.switches_direction()) options_.drain_before_rx = true;
+  switches_ = pin_.switches_direction();
+  if (switches_) options_.drain_before_rx = true;
   for (auto& s : servos_) {
     s.status_return_level = options_.default_status_return_level;
     s.return_delay_us = options_.default_return_delay_us;
@@ -93,14 +94,139 @@ bool Bus::expects_reply(std::uint8_t id, Instruction instruction) const {
   }
 }
 
-Nanos Bus::reply_timeout(std::uint8_t id, std::size_t instruction_bytes,
-                         std::size_t reply_bytes) const {
+Nanos Bus::wire(std::size_t bytes) const {
   const std::uint32_t baud = port_.baud();
-  Nanos t = hal::wire_time(instruction_bytes, baud) + options_.reply_margin + options_.os_latency;
+  if (baud != wire_baud_) {
+    // A 64-bit division per size once per rate, instead of several per transaction.
+    for (std::size_t n = 0; n < wire_.size(); ++n) wire_[n] = hal::wire_time(n, baud);
+    wire_baud_ = baud;
+  }
+  return bytes < wire_.size() ? wire_[bytes] : hal::wire_time(bytes, baud);
+}
+
+Nanos Bus::reply_floor(std::uint8_t id, std::size_t instruction_bytes,
+                       std::size_t reply_bytes) const {
+  Nanos t = wire(instruction_bytes) + options_.reply_margin + options_.os_latency;
   if (reply_bytes > 0) {
-    t += std::chrono::microseconds{return_delay_us(id)} + hal::wire_time(reply_bytes, baud);
+    t += std::chrono::microseconds{return_delay_us(id)} + wire(reply_bytes);
   }
   return t;
+}
+
+Nanos Bus::allowance() const {
+  Nanos a = options_.reply_margin + options_.os_latency;
+  if (estimated_) a = std::max(a, Nanos{srtt_ + 4 * rttvar_});
+  // Doubling past the cap changes nothing; the shift is bounded so it cannot overflow.
+  return a * (std::int64_t{1} << std::min(backoff_, kMaxBackoff));
+}
+
+Nanos Bus::reply_timeout(std::uint8_t id, std::size_t instruction_bytes,
+                         std::size_t reply_bytes) const {
+  const Nanos floor = reply_floor(id, instruction_bytes, reply_bytes);
+  const Nanos margins = options_.reply_margin + options_.os_latency;
+  const Nanos adaptive = floor - margins + allowance();
+  return std::max(floor, std::min(adaptive, kMaxDeadline));
+}
+
+LinkTiming Bus::link_timing() const {
+  LinkTiming t;
+  t.latency_median = histogram_.quantile(0.5);
+  t.latency_p99 = histogram_.quantile(0.99);
+  t.smoothed = Nanos{srtt_};
+  t.variation = Nanos{rttvar_};
+  t.deadline_allowance = allowance();
+  t.ceiling = Nanos{ceiling_};
+  t.backoff = backoff_;
+  t.samples = histogram_.count();
+  t.late_samples = late_samples_;
+  return t;
+}
+
+void Bus::add_sample(Nanos latency, bool late) {
+  const std::int64_t r = std::max<std::int64_t>(latency.count(), 0);
+  if (!estimated_) {  // RFC 6298 2.2
+    srtt_ = r;
+    rttvar_ = r / 2;
+    estimated_ = true;
+  } else {  // 2.3: beta = 1/4, alpha = 1/8
+    const std::int64_t dev = r > srtt_ ? r - srtt_ : srtt_ - r;
+    rttvar_ = rttvar_ - rttvar_ / 4 + dev / 4;
+    srtt_ = srtt_ - srtt_ / 8 + r / 8;
+  }
+  // The recent longest latency: it decays by 1/256 a sample (a half-life of ~180 samples).
+  ceiling_ = std::max(r, ceiling_ - ceiling_ / 256);
+  backoff_ = 0;  // a fresh sample replaces the backed-off deadline (5.7)
+  histogram_.add(Nanos{r});
+  if (late) ++late_samples_;
+}
+
+void Bus::arm_quiet(std::uint8_t id, std::size_t request_bytes, std::size_t reply_params,
+                    Nanos send_end, bool sampleable, Nanos at_least) {
+  quiet_ =
+      Quiet{true, sampleable, clock_.now(), send_end, at_least, id, request_bytes, reply_params};
+}
+
+BusResult Bus::quiet_wait() {
+  quiet_.pending = false;
+  ++stats_.quiet_waits;
+  const std::size_t reply_bytes = kPacketOverhead + quiet_.reply_params;
+  // A deadline, or as long as replies have recently been seen to take if that is longer. A
+  // servo that says nothing is no evidence of a slow link, so silence alone never lengthens
+  // the wait (a silent servo costs a deadline and a quiet wait per attempt); a late reply
+  // heard here is evidence, and lengthens every later wait through the estimate.
+  auto quiet_for = [&] {
+    const Nanos floor = reply_floor(quiet_.id, quiet_.request_bytes, reply_bytes);
+    const Nanos longest = std::min(floor + Nanos{ceiling_}, std::max(floor, kMaxDeadline));
+    return std::max(
+        {reply_timeout(quiet_.id, quiet_.request_bytes, reply_bytes), longest, quiet_.at_least});
+  };
+  Nanos span = quiet_for();
+  // A late reply is a latency sample only if listening began while it could still be timed:
+  // within a deadline of giving up (not bytes that had sat in the buffer since).
+  bool may_sample = quiet_.sampleable && clock_.now() - quiet_.since <= span;
+  // A line that never goes quiet (a babbling device) must not stall the master for ever.
+  const Nanos give_up = quiet_.since + 2 * std::max(kMaxDeadline, span);
+  Nanos last = quiet_.since;
+  parser_.reset();
+  // Replies come in order: when every attempt was answered late, the last one heard answers
+  // the last request, so it alone is taken as the sample (the others answered earlier
+  // attempts; timed from the last request they would read short).
+  bool heard = false;
+  Nanos latest{0};
+  auto on_packet = [&](const StatusPacket& sp) {
+    ++stats_.late;
+    if (sp.id != quiet_.id || sp.param_count != quiet_.reply_params) return;
+    latest = clock_.now() - quiet_.send_end - wire(reply_bytes) -
+             std::chrono::microseconds{return_delay_us(sp.id)};
+    heard = true;
+    // Bytes that sat in the buffer since long before this wait carry no timing.
+    if (may_sample) {
+      ceiling_ = std::max(ceiling_, latest.count());
+      span = quiet_for();
+    }
+  };
+  for (;;) {
+    const Nanos until = std::min(last + span, give_up);
+    const auto n = port_.read(rx_, until);
+    if (!n) return port_failure(n.error());
+    if (*n == 0) break;
+    last = clock_.now();
+    stats_.bytes_received += *n;
+    stats_.late_bytes += *n;
+    parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
+    if (hal::reached(last, give_up)) break;
+  }
+  parser_.reset();
+  if (heard) {
+    if (may_sample) {
+      add_sample(latest, true);
+    } else {
+      // Later than the deadline but not a clean sample: back off (RFC 6298 5.5) until one is.
+      backoff_ = std::min(backoff_ + 1, kMaxBackoff);
+    }
+  }
+  if (auto s = port_.flush_input(); !s) return port_failure(s.error());
+  return Reply{};
 }
 
 BusResult Bus::refuse() {
@@ -115,7 +241,10 @@ BusResult Bus::port_failure(hal::SerialError e) {
 }
 
 BusResult Bus::send(const Packet& packet) {
-  if (auto s = pin_.set(hal::Direction::kTx); !s) return fail(BusError::kPin);
+  // A pin that switches no line driver (an auto-direction adapter) is not called at all.
+  if (switches_) {
+    if (auto s = pin_.set(hal::Direction::kTx); !s) return fail(BusError::kPin);
+  }
   const auto written = port_.write(packet.span());
   if (!written) return port_failure(written.error());
   if (*written != packet.size) return port_failure(hal::SerialError::kIo);
@@ -124,7 +253,9 @@ BusResult Bus::send(const Packet& packet) {
   if (options_.drain_before_rx) {
     if (auto s = port_.drain_output(); !s) return port_failure(s.error());
   }
-  if (auto s = pin_.set(hal::Direction::kRx); !s) return fail(BusError::kPin);
+  if (switches_) {
+    if (auto s = pin_.set(hal::Direction::kRx); !s) return fail(BusError::kPin);
+  }
   return Reply{};
 }
 
@@ -148,35 +279,49 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   return Reply{};
 }
 
-BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out) {
+BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, bool may_sample) {
   const std::uint8_t id = packet.id();
   const bool want_reply = expects_reply(id, packet.instruction());
-  // Bytes still queued (a late reply to an earlier request, noise) must not be taken for the
-  // reply to this one.
-  if (auto s = port_.flush_input(); !s) return port_failure(s.error());
-  parser_.reset();
+  if (quiet_.pending) {
+    // A reply to an earlier request may still come: wait it out (and count it) first.
+    if (auto r = quiet_wait(); !r) return r;
+  } else {
+    // Bytes still queued (noise, an unsolicited packet) must not be taken for the reply.
+    if (auto s = port_.flush_input(); !s) return port_failure(s.error());
+    parser_.reset();
+  }
 
   const Nanos t0 = clock_.now();
   if (auto r = send(packet); !r) return r;
   if (!want_reply && !options_.echo) return Reply{};
 
+  const Nanos send_end = std::max(clock_.now(), t0 + wire(packet.size));
+  last_send_end_ = send_end;
   const std::size_t reply_bytes = want_reply ? kPacketOverhead + out.size() : 0;
   const Nanos deadline = t0 + reply_timeout(id, packet.size, reply_bytes);
   std::size_t pending = 0;
   if (options_.echo) {
-    if (auto r = consume_echo(packet, deadline, pending); !r) return r;
+    if (auto r = consume_echo(packet, deadline, pending); !r) {
+      if (r.error() == BusError::kCollision)
+        arm_quiet(id, packet.size, out.size(), send_end, true, Nanos{0});
+      return r;
+    }
   }
   if (!want_reply) return Reply{};
 
   const std::uint64_t checksum_before = parser_.stats().checksum_errors;
-  enum class Got : std::uint8_t { kNothing, kGood, kWrongId, kBadLength } got = Got::kNothing;
+  enum class Got : std::uint8_t { kNothing, kGood, kWrongId } got = Got::kNothing;
+  bool bad_length = false;
   Reply reply{};
   auto on_packet = [&](const StatusPacket& sp) {
-    if (got != Got::kNothing) return;  // only the first packet is the reply
+    if (got != Got::kNothing) return;  // only the first acceptable packet is the reply
     if (sp.id != id) {
       got = Got::kWrongId;
     } else if (sp.param_count != out.size()) {
-      got = Got::kBadLength;
+      // Not the answer to this request (a late answer to another one from the same servo):
+      // skip it and keep listening.
+      ++stats_.wrong_lengths;
+      bad_length = true;
     } else {
       std::copy_n(sp.param_bytes.begin(), out.size(), out.begin());
       reply = Reply{sp.error, true};
@@ -192,23 +337,27 @@ BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out) 
     parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
   }
   stats_.checksum_errors += parser_.stats().checksum_errors - checksum_before;
-  switch (got) {
-    case Got::kGood:
-      ++stats_.packets_received;
-      return reply;
-    case Got::kWrongId:
-      ++stats_.wrong_ids;
-      return fail(BusError::kWrongId);
-    case Got::kBadLength:
-      return fail(BusError::kBadReply);
-    case Got::kNothing:
-      break;
+  if (got == Got::kGood) {
+    ++stats_.packets_received;
+    if (may_sample) {
+      add_sample(clock_.now() - send_end - wire(reply_bytes) -
+                     std::chrono::microseconds{return_delay_us(id)},
+                 false);
+    }
+    return reply;
+  }
+  // Whatever this exchange's reply was, it may still be coming.
+  arm_quiet(id, packet.size, out.size(), send_end, true, Nanos{0});
+  if (got == Got::kWrongId) {
+    ++stats_.wrong_ids;
+    return fail(BusError::kWrongId);
   }
   if (parser_.in_packet()) {
     ++stats_.truncated;
     return fail(BusError::kTruncated);
   }
   if (parser_.stats().checksum_errors != checksum_before) return fail(BusError::kChecksum);
+  if (bad_length) return fail(BusError::kBadReply);
   ++stats_.timeouts;
   return fail(BusError::kTimeout);
 }
@@ -216,10 +365,32 @@ BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out) 
 BusResult Bus::transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent) {
   const int attempts = 1 + (idempotent ? std::max(options_.retries, 0) : 0);
   BusResult r = fail(BusError::kTimeout);
+  // The end of the first attempt that heard nothing back: its reply may still be on its way.
+  // (An attempt answered by a garbled reply, a checksum error or a truncated or wrong-length
+  // status, has had its reply; only the line noise of it was waited out.)
+  bool unanswered = false;
+  Nanos unanswered_end{0};
   for (int i = 0; i < attempts; ++i) {
     if (i > 0) ++stats_.retries;
-    r = transact_once(packet, out);
-    if (r) return r;
+    r = transact_once(packet, out, i == 0);
+    if (r) {
+      // The reply taken may have been an unanswered attempt's, with this attempt's still to
+      // come about as late as that one came after its request: wait that long and a deadline
+      // more for a quiet line. Replies come in order, so a reply heard then answers the last
+      // attempt: its time since that attempt is a latency sample (the one that teaches the
+      // estimate a link slower than the floor, as on a pty paced by a loaded host).
+      if (i > 0 && unanswered) {
+        const Nanos now = clock_.now();
+        const Nanos d = reply_timeout(packet.id(), packet.size, kPacketOverhead + out.size());
+        arm_quiet(packet.id(), packet.size, out.size(), last_send_end_, true,
+                  now - unanswered_end + d);
+      }
+      return r;
+    }
+    if (!unanswered && (r.error() == BusError::kTimeout || r.error() == BusError::kWrongId)) {
+      unanswered = true;
+      unanswered_end = last_send_end_;
+    }
     const BusError e = r.error();
     if (e == BusError::kPort || e == BusError::kPin || e == BusError::kRefused) return r;
   }
@@ -260,7 +431,9 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     }
     return true;
   };
-  if (auto s = port_.flush_input(); !s) {
+  if (quiet_.pending) {
+    if (auto r = quiet_wait(); !r) return hits;
+  } else if (auto s = port_.flush_input(); !s) {
     (void)port_failure(s.error());
     return hits;
   }
@@ -285,9 +458,24 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     if (!listen_until(deadline, id)) return hits;
     if (!found[id]) ++stats_.timeouts;
   }
-  // Stragglers: one more reply time after the last PING.
-  if (!ids.empty() && !listen_until(clock_.now() + reply_timeout(last, 0, kPacketOverhead), last)) {
-    return hits;
+  // Stragglers: listen until the line has been quiet for a reply time, so that no late PING
+  // reply is left to be taken for the answer to the READs below.
+  if (!ids.empty()) {
+    const Nanos span = reply_timeout(last, 0, kPacketOverhead);
+    const Nanos give_up = clock_.now() + 2 * std::max(kMaxDeadline, span);
+    Nanos until = clock_.now() + span;
+    for (;;) {
+      const auto n = port_.read(rx_, std::min(until, give_up));
+      if (!n) {
+        (void)port_failure(n.error());
+        return hits;
+      }
+      if (*n == 0) break;
+      stats_.bytes_received += *n;
+      parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
+      if (hal::reached(clock_.now(), give_up)) break;
+      until = clock_.now() + span;
+    }
   }
   for (const std::uint8_t id : ids) {
     if (id > kMaxId || !found[id]) continue;

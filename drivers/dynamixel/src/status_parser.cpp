@@ -41,11 +41,7 @@ StatusParser::Step StatusParser::step(std::uint8_t b) {
     ++stats_.checksum_errors;
     return Step::kReject;
   }
-  packet_.id = buf_[2];
-  packet_.error = ErrorBits{buf_[4]};
-  packet_.param_count = static_cast<std::uint8_t>(buf_[3] - 2);
-  std::copy_n(buf_.begin() + 5, packet_.param_count, packet_.param_bytes.begin());
-  ++stats_.packets;
+  take(buf_.data());
   len_ = 0;
   return Step::kPacket;
 }

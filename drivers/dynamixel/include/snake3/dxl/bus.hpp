@@ -21,6 +21,7 @@
 
 #include "snake3/core/result.hpp"
 #include "snake3/dxl/error_bits.hpp"
+#include "snake3/dxl/latency_histogram.hpp"
 #include "snake3/dxl/packet.hpp"
 #include "snake3/dxl/status_parser.hpp"
 #include "snake3/hal/clock.hpp"
@@ -70,7 +71,11 @@ struct BusOptions {
   // What the master assumes of a servo it has not been told about: the factory settings.
   std::uint8_t default_status_return_level = 2;
   std::uint32_t default_return_delay_us = 500;
-  // Wait for the transmit queue to drain before switching the direction pin to RX.
+  // Wait for the transmit queue to drain before reading the reply. Required with a pin that
+  // switches a line driver (it must not turn to RX before the last stop bit has left; forced
+  // on then), and kept by default otherwise: a request sent right after a write that expects
+  // no reply (the tick's SYNC_WRITE) would otherwise queue behind it, and its reply deadline,
+  // counted from the send, would be short by that write's wire time.
   bool drain_before_rx = true;
 };
 
@@ -87,6 +92,36 @@ struct BusStats {
   std::uint64_t retries = 0;
   std::uint64_t refused = 0;
   std::uint64_t port_errors = 0;  // see Bus::last_port_error()
+  // Status packets heard while waiting for the line to go quiet after a failed exchange:
+  // replies that came after their deadline (each one would have been taken as the answer to
+  // the next request without that wait). late_bytes: every byte heard there, noise included.
+  std::uint64_t late = 0;
+  std::uint64_t late_bytes = 0;
+  // Status packets from the addressed ID with the wrong parameter count for the request
+  // (skipped; the wait for the right one went on).
+  std::uint64_t wrong_lengths = 0;
+  // Waits for a quiet line (after a failed exchange, or after one that needed a retry).
+  std::uint64_t quiet_waits = 0;
+};
+
+// What the master has learnt of the link's reply timing (see the file comment).
+struct LinkTiming {
+  // Reply latency (end of the request's last byte -> start of the reply, less the servo's
+  // return delay) over every unambiguous sample: median and 99th percentile (6 % buckets).
+  hal::Nanos latency_median{0};
+  hal::Nanos latency_p99{0};
+  // The running estimate (RFC 6298's SRTT and RTTVAR) of that latency.
+  hal::Nanos smoothed{0};
+  hal::Nanos variation{0};
+  // The longest latency seen lately (decaying by 1/256 a sample): a quiet wait lasts at least
+  // this beyond the wire time, so a reply as late as recent ones cannot answer a later request.
+  hal::Nanos ceiling{0};
+  // What a deadline allows beyond the wire time and the return delay:
+  // max(reply_margin + os_latency, smoothed + 4 variation), doubled per backoff step.
+  hal::Nanos deadline_allowance{0};
+  int backoff = 0;  // late replies heard since the last clean sample (each doubles the allowance)
+  std::uint64_t samples = 0;       // unambiguous latency samples taken
+  std::uint64_t late_samples = 0;  // of which from late replies heard in a quiet wait
 };
 
 struct ScanHit {
@@ -138,9 +173,20 @@ class Bus {
   // Whether a servo at `id` replies to `instruction` at its (assumed) status return level.
   [[nodiscard]] bool expects_reply(std::uint8_t id, Instruction instruction) const;
   // How long after starting to send `instruction_bytes` the master waits for a reply of
-  // `reply_bytes` from `id` at the current baud (see the file comment).
+  // `reply_bytes` from `id` at the current baud: the floor, raised by what the master has
+  // learnt of the link (see the file comment).
   [[nodiscard]] hal::Nanos reply_timeout(std::uint8_t id, std::size_t instruction_bytes,
                                          std::size_t reply_bytes) const;
+  // The floor alone: wire time + return delay + reply_margin + os_latency.
+  [[nodiscard]] hal::Nanos reply_floor(std::uint8_t id, std::size_t instruction_bytes,
+                                       std::size_t reply_bytes) const;
+  // The longest any deadline gets (the vendor SDK's fixed timeout is 34 ms).
+  static constexpr hal::Nanos kMaxDeadline = std::chrono::milliseconds{50};
+  // Doublings of the allowance after consecutive failed exchanges (x128 reaches the cap from
+  // any margin of at least 0.4 ms).
+  static constexpr int kMaxBackoff = 7;
+
+  [[nodiscard]] LinkTiming link_timing() const;
 
   [[nodiscard]] const BusStats& stats() const { return stats_; }
   [[nodiscard]] const ParserStats& parser_stats() const { return parser_.stats(); }
@@ -160,8 +206,21 @@ class Bus {
   // Sends `packet`; if a reply is due, waits for it and copies its parameters to `out`
   // (which must then be exactly the reply's parameter count).
   BusResult transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent);
-  BusResult transact_once(const Packet& packet, std::span<std::uint8_t> out);
+  // One attempt. `may_sample`: no earlier attempt of this request can still be answered, so a
+  // reply's latency is unambiguous (Karn's rule).
+  BusResult transact_once(const Packet& packet, std::span<std::uint8_t> out, bool may_sample);
+  // Before the next packet: listen until the line has been quiet for a deadline.
+  BusResult quiet_wait();
+  // A reply (or its absence) from the last exchange may still be on its way.
+  // `sampleable`: a late reply heard then can only be to that request (a latency sample).
+  // `at_least`: the shortest quiet span to wait for (else a deadline).
+  void arm_quiet(std::uint8_t id, std::size_t request_bytes, std::size_t reply_params,
+                 hal::Nanos send_end, bool sampleable, hal::Nanos at_least);
+  void add_sample(hal::Nanos latency, bool late);
+  [[nodiscard]] hal::Nanos allowance() const;
   BusResult send(const Packet& packet);
+  // hal::wire_time(bytes, port_.baud()), from a table made once per rate.
+  [[nodiscard]] hal::Nanos wire(std::size_t bytes) const;
   // Verifies the echo of `packet`, then returns any bytes after it in rx_[0..*extra).
   BusResult consume_echo(const Packet& packet, hal::Nanos deadline, std::size_t& extra);
   BusResult port_failure(hal::SerialError e);
@@ -181,6 +240,32 @@ class Bus {
   hal::SerialError last_port_error_ = hal::SerialError::kNotOpen;
   std::array<ServoAssumptions, kMaxId + 1> servos_{};
   std::array<std::uint8_t, kMaxPacketSize> rx_{};
+  // Wire time of 0..kMaxPacketSize bytes at wire_baud_ (0: not made yet).
+  mutable std::array<hal::Nanos, kMaxPacketSize + 1> wire_{};
+  mutable std::uint32_t wire_baud_ = 0;
+
+  // RFC 6298 estimator of the latency beyond the return delay, in nanoseconds.
+  bool estimated_ = false;
+  std::int64_t srtt_ = 0;
+  std::int64_t rttvar_ = 0;
+  std::int64_t ceiling_ = 0;
+  int backoff_ = 0;
+  std::uint64_t late_samples_ = 0;
+  LatencyHistogram histogram_{};
+  hal::Nanos last_send_end_{0};
+  bool switches_ = true;  // pin_.switches_direction(), asked once
+
+  // The pending quiet wait: set by a failed (or retried) exchange, done before the next send.
+  struct Quiet {
+    bool pending = false;
+    bool sampleable = false;
+    hal::Nanos since{0};     // when the exchange gave up (or ended)
+    hal::Nanos send_end{0};  // end of the last request's last byte
+    hal::Nanos at_least{0};
+    std::uint8_t id = 0;  // what a late answer to it looks like
+    std::size_t request_bytes = 0;
+    std::size_t reply_params = 0;
+  } quiet_{};
 };
 
 }  // namespace snake3::dxl

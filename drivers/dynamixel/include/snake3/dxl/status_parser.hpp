@@ -9,6 +9,7 @@
 // began inside a corrupted or truncated one (a lost byte, line noise before a reply) is still
 // found. Every byte is examined at most once per rejection, and each rejection shortens the
 // rescan by a byte, so the work per byte is bounded by the packet size.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -49,7 +50,24 @@ class StatusParser {
   // The reference passed is valid only during the call.
   template <class OnPacket>
   void feed(std::span<const std::uint8_t> bytes, OnPacket&& on_packet) {
-    for (const auto b : bytes) push(b, on_packet);
+    const std::uint8_t* p = bytes.data();
+    const std::uint8_t* const end = p + bytes.size();
+    while (p != end) {
+      // Fast path, between candidates: a whole, valid packet in the chunk is taken in one step
+      // with the same checks as the byte path (header, ID, LEN, checksum). Anything else (a
+      // partial packet, garbage, a bad checksum) goes through the byte path, which alone
+      // decides rejections and resynchronisation.
+      if (len_ == 0) {
+        const std::size_t total = whole_packet_at(p, static_cast<std::size_t>(end - p));
+        if (total != 0) {
+          take(p);
+          p += total;
+          on_packet(static_cast<const StatusPacket&>(packet_));
+          continue;
+        }
+      }
+      push(*p++, on_packet);
+    }
   }
 
   // True while part of a candidate packet has been seen (a timeout now means "truncated").
@@ -86,6 +104,24 @@ class StatusParser {
   }
 
   Step step(std::uint8_t b);
+  // The wire size of a valid status packet that starts at p and lies whole in p[0..n), else 0.
+  [[nodiscard]] static std::size_t whole_packet_at(const std::uint8_t* p, std::size_t n) {
+    if (n < kPacketOverhead || p[0] != kHeaderByte || p[1] != kHeaderByte || p[2] > kMaxId ||
+        p[3] < 2 || p[3] > kMaxStatusParams + 2) {
+      return 0;
+    }
+    const std::size_t total = std::size_t{p[3]} + 4;
+    if (n < total) return 0;
+    return checksum(std::span<const std::uint8_t>(p + 2, total - 3)) == p[total - 1] ? total : 0;
+  }
+  // Delivers the packet at p (checked by whole_packet_at) into packet_.
+  void take(const std::uint8_t* p) {
+    packet_.id = p[2];
+    packet_.error = ErrorBits{p[4]};
+    packet_.param_count = static_cast<std::uint8_t>(p[3] - 2);
+    std::copy_n(p + 5, packet_.param_count, packet_.param_bytes.begin());
+    ++stats_.packets;
+  }
 
   // The candidate packet so far: buf_[0..len_). Enough for the largest accepted packet.
   std::array<std::uint8_t, kPacketOverhead + kMaxStatusParams> buf_{};

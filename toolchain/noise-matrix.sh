@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Noise ride-through, measured: for each seed, the shipped configuration's start-up and gait
+# against dxl-sim --wire-timing on a pty with 1 % of the replies dropped, then with 1 % of the
+# replies corrupted. Prints one line per run (seed, fault, exit code, the summary's packets
+# line) and a table; exits 1 if any run did not end with exit 0.
+#   toolchain/noise-matrix.sh [BUILD_DIR] [DURATION_S] [SEEDS]
+#   toolchain/noise-matrix.sh build 60 "1 2 3 4 5 6 7 8 9 10"
+# Run it on a quiet machine: both programs ask for SCHED_FIFO (snake3 by default, dxl-sim
+# through chrt when it is allowed), but a pty is still paced by the host's scheduler.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build="${1:-build}"
+duration="${2:-60}"
+seeds="${3:-1 2 3 4 5 6 7 8 9 10}"
+snake3="${build}/bin/snake3"
+dxl_sim="${build}/bin/dxl-sim"
+config=configs/fum-snake3.yaml
+for b in "${snake3}" "${dxl_sim}"; do
+  [[ -x "${b}" ]] || { echo "noise-matrix: ${b} not built" >&2; exit 2; }
+done
+rt=()
+if chrt -f 40 true 2>/dev/null; then rt=(chrt -f 40); fi
+work="$(mktemp -d)"
+trap 'kill "${sim_pid:-0}" 2>/dev/null || true; rm -rf "${work}"' EXIT
+
+failures=0
+table=""
+for seed in ${seeds}; do
+  row="seed ${seed}:"
+  for fault in drop corrupt; do
+    out="${work}/sim-${seed}-${fault}.out"
+    "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing --seed "${seed}" "--${fault}" 0.01 \
+      >"${out}" 2>"${work}/sim.err" &
+    sim_pid=$!
+    pty=""
+    for _ in $(seq 300); do
+      pty="$(head -n1 "${out}" 2>/dev/null || true)"
+      [[ -n "${pty}" ]] && break
+      sleep 0.01
+    done
+    if [[ -z "${pty}" ]]; then
+      echo "noise-matrix: dxl-sim gave no pty: $(cat "${work}/sim.err")" >&2
+      exit 2
+    fi
+    log="${work}/run-${seed}-${fault}.log"
+    set +e
+    "${snake3}" run --config "${config}" --port "${pty}" --duration "${duration}" >"${log}" 2>&1
+    rc=$?
+    set -e
+    kill -INT "${sim_pid}" 2>/dev/null || true
+    wait "${sim_pid}" 2>/dev/null || true
+    packets="$(grep -m1 '^packets' "${log}" || echo "no summary")"
+    link="$(grep -m1 '^link ' "${log}" || true)"
+    echo "seed ${seed} ${fault} 1%: exit ${rc}; ${packets}"
+    [[ -n "${link}" ]] && echo "    ${link}"
+    if [[ ${rc} -ne 0 ]]; then
+      failures=$((failures + 1))
+      grep -m3 -i 'fault\|error' "${log}" | sed 's/^/    /' || true
+    fi
+    row="${row} ${fault}=${rc}"
+  done
+  table="${table}${row}"$'\n'
+done
+echo "== noise matrix (${duration} s gait, exit codes)"
+printf '%s' "${table}"
+echo "${failures} run(s) not exit 0"
+[[ ${failures} -eq 0 ]]
