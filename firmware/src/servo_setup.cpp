@@ -67,13 +67,33 @@ StartupStatus open_chain(hal::SerialPort& port, dxl::Bus& bus, const std::vector
   }
   std::vector<std::uint8_t> ids;
   for (const auto& j : joints) ids.push_back(j.id);
-  const auto hits = bus.scan(ids);
+  auto hits = bus.scan(ids);
+  // A servo the scan missed (a lost reply, or one later than the scan's window on a slow link,
+  // which the scan's replies have taught the bus by now) is pinged again with the retry
+  // budget before it counts as missing: a one-off lost reply never fails a start-up.
+  for (const auto& j : joints) {
+    if (std::any_of(hits.begin(), hits.end(), [&](const auto& h) { return h.id == j.id; })) {
+      continue;
+    }
+    if (auto p = bus.ping(j.id); p && p->replied) {
+      dxl::ScanHit hit{j.id, 0, 0, port.baud(), p->error};
+      std::array<std::uint8_t, 3> table{};  // Model Number (2 bytes) + Firmware Version
+      if (auto r = bus.read(j.id, dxl::kModelNumber.address, table); r) {
+        hit.model_read = true;
+        hit.model = dxl::get_u16(table[0], table[1]);
+        hit.firmware = table[2];
+      }
+      hits.push_back(hit);
+    }
+  }
   std::vector<int> missing;
   std::vector<std::string> wrong;
   for (const auto& j : joints) {
     auto it = std::find_if(hits.begin(), hits.end(), [&](const auto& h) { return h.id == j.id; });
     if (it == hits.end()) {
       missing.push_back(j.id);
+    } else if (!it->model_read) {
+      wrong.push_back(fmt::format("ID {} answered PING but not the read of its model", j.id));
     } else if (it->model != dxl::kAx12ModelNumber) {
       wrong.push_back(fmt::format("ID {} is model {}", j.id, it->model));
     }
@@ -163,6 +183,14 @@ StartupStatus provision_servos(dxl::Bus& bus, const std::vector<JointMap>& joint
         ++eeprom_writes;
       }
       if (!res) return fail(failure(j, fmt::format("writing {}", w.reg->name), res.error()));
+      // A write confirmed by its read-back (not by its reply) leaves the bus's view of the
+      // servo as it was: tell it, or a Status Return Level of 1 taken for 2 makes every later
+      // write wait for a reply that never comes.
+      if (w.reg == &dxl::kStatusReturnLevel) {
+        bus.set_status_return_level(id, static_cast<std::uint8_t>(w.value));
+      } else if (w.reg == &dxl::kReturnDelayTime) {
+        bus.set_return_delay(id, dxl::return_delay_to_us(static_cast<std::uint8_t>(w.value)));
+      }
       if (res->replied && res->error.any()) {
         return fail(startup_error(fmt::format("servo {}: writing {} = {}: error {}", id,
                                               w.reg->name, w.value, res->error.to_string())));

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -210,6 +211,59 @@ TEST(RuntimePty, ASigkillLeavesWholeRowsUpToWithinABatchOfTheKill) {
   EXPECT_GE(last_t, kKillAtGaitS - 0.1 - 0.05) << rows << " rows";
   EXPECT_LE(last_t, kKillAtGaitS + 0.05);
   std::filesystem::remove(csv);
+}
+
+// Responders slower than a bare servo (a chain behind another program, a loaded host): every
+// reply 0.7 ms and 3 ms late. With the shipped configuration (no margin raised) the bus learns
+// the latency at start-up, the wire budget counts it (3 ms: round-robin feedback, 1 servo a
+// tick) and the run completes: goals every tick, every servo read at least once a second.
+TEST(RuntimePty, ResponderLate07msAnd3msWithTheShippedConfigCompleteWithRoundRobinFeedback) {
+  if (std::getenv("SNAKE3_UNDER_QEMU") != nullptr) {
+    GTEST_SKIP() << "both ends emulated: replies are not 0.7 ms late but tens of ms";
+  }
+  for (const int delay_us : {700, 3000}) {
+    const std::string tag = "late" + std::to_string(delay_us);
+    DxlSim sim({"--ids", "1-8", "--wire-timing", "--delay-us", std::to_string(delay_us)},
+               tag + "-sim");
+    const auto csv = tmp(tag + ".csv");
+    Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--duration", "4",
+             "--telemetry", csv},
+            tag);
+    ASSERT_EQ(c.wait(60s), 0) << delay_us << "\n" << slurp(c.err) << slurp(c.out);
+    const auto err = slurp(c.err);
+    EXPECT_NE(err.find("link: reply latency median"), std::string::npos) << err;
+    if (delay_us == 3000) EXPECT_NE(err.find("round-robin"), std::string::npos) << err;
+    EXPECT_NE(slurp(c.out).find("link            reply latency median"), std::string::npos);
+    // Rows: t, goal1..8, pos1..8, ...; a pos field is empty when that servo was not read.
+    std::istringstream in(slurp(csv));
+    std::string line;
+    std::getline(in, line);
+    std::vector<double> last_read(8, -1.0);
+    std::vector<double> worst_gap(8, 0.0);
+    double t = 0;
+    int rows = 0;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      ASSERT_GE(f.size(), 17U) << line;
+      t = std::stod(f[0]);
+      for (int j = 0; j < 8; ++j) {
+        ASSERT_FALSE(f[1 + j].empty()) << "no goal in row " << rows;
+        if (!f[9 + j].empty()) {
+          if (last_read[j] >= 0) worst_gap[j] = std::max(worst_gap[j], t - last_read[j]);
+          last_read[j] = t;
+        }
+      }
+      ++rows;
+    }
+    EXPECT_GT(rows, 300) << delay_us;  // the approach and 4 s of gait at 100 Hz
+    for (int j = 0; j < 8; ++j) {
+      EXPECT_GE(last_read[j], 0.0) << "servo " << j + 1 << " never read, " << delay_us;
+      EXPECT_LE(worst_gap[j], 1.0) << "servo " << j + 1 << ", " << delay_us;
+    }
+    std::filesystem::remove(csv);
+  }
 }
 
 }  // namespace

@@ -398,9 +398,8 @@ BusResult Bus::transact(const Packet& packet, std::span<std::uint8_t> out, bool 
 }
 
 BusResult Bus::ping(std::uint8_t id) {
-  const auto p = encode_ping(id);
-  if (!p) return refuse();
-  return transact(*p, {}, true);
+  if (!encode_ping(tx_, id)) return refuse();
+  return transact(tx_, {}, true);
 }
 
 std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
@@ -411,11 +410,16 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
   std::array<bool, kMaxId + 1> pinged{};
   std::array<bool, kMaxId + 1> found{};
   std::array<ErrorBits, kMaxId + 1> errors{};
+  // Each ID is pinged once, so its reply's latency is unambiguous (Karn's rule): a sample.
+  std::array<Nanos, kMaxId + 1> sent_end{};
   auto on_packet = [&](const StatusPacket& sp) {
     if (sp.param_count == 0 && pinged[sp.id] && !found[sp.id]) {
       found[sp.id] = true;
       errors[sp.id] = sp.error;
       ++stats_.packets_received;
+      add_sample(clock_.now() - sent_end[sp.id] - wire(kPacketOverhead) -
+                     std::chrono::microseconds{return_delay_us(sp.id)},
+                 false);
     }
   };
   auto listen_until = [&](hal::Nanos deadline, std::uint8_t id) -> bool {
@@ -446,6 +450,7 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     last = id;
     const Nanos t0 = clock_.now();
     if (auto r = send(*p); !r) return hits;
+    sent_end[id] = std::max(clock_.now(), t0 + wire(p->size));
     const Nanos deadline = t0 + reply_timeout(id, p->size, kPacketOverhead);
     if (options_.echo) {
       std::size_t extra = 0;
@@ -482,6 +487,7 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     ScanHit hit{id, 0, 0, port_.baud(), errors[id]};
     std::array<std::uint8_t, 3> table{};  // Model Number (0, 2 bytes) + Firmware Version (2)
     if (auto rr = read(id, kModelNumber.address, table); rr) {
+      hit.model_read = true;
       hit.model = get_u16(table[0], table[1]);
       hit.firmware = table[2];
     }
@@ -504,10 +510,9 @@ std::vector<ScanHit> Bus::scan_all_bauds(std::span<const std::uint8_t> ids) {
 
 BusResult Bus::read(std::uint8_t id, std::uint8_t address, std::span<std::uint8_t> out) {
   if (out.empty() || out.size() > kMaxStatusParams) return refuse();
-  const auto p = encode_read(id, address, static_cast<std::uint8_t>(out.size()));
-  if (!p) return refuse();
+  if (!encode_read(tx_, id, address, static_cast<std::uint8_t>(out.size()))) return refuse();
   if (!expects_reply(id, Instruction::kRead)) return refuse();  // level 0: nothing would come
-  return transact(*p, out, true);
+  return transact(tx_, out, true);
 }
 
 bool Bus::goal_allowed(std::uint8_t id, std::uint8_t address,
@@ -544,10 +549,10 @@ void Bus::note_written(std::uint8_t id, std::uint8_t address, std::span<const st
 BusResult Bus::write_like(Instruction instruction, std::uint8_t id, std::uint8_t address,
                           std::span<const std::uint8_t> data, Retry retry) {
   if (!goal_allowed(id, address, data)) return refuse();
-  const auto p = instruction == Instruction::kWrite ? encode_write(id, address, data)
-                                                    : encode_reg_write(id, address, data);
-  if (!p) return refuse();
-  auto r = transact(*p, {}, retry == Retry::kIdempotent);
+  const auto e = instruction == Instruction::kWrite ? encode_write(tx_, id, address, data)
+                                                    : encode_reg_write(tx_, id, address, data);
+  if (!e) return refuse();
+  auto r = transact(tx_, {}, retry == Retry::kIdempotent);
   // The servo answers a write at its old status return level, so the master's view changes
   // only after the exchange.
   if (r && instruction == Instruction::kWrite) note_written(id, address, data);
@@ -565,15 +570,13 @@ BusResult Bus::reg_write(std::uint8_t id, std::uint8_t address, std::span<const 
 }
 
 BusResult Bus::action(std::uint8_t id) {
-  const auto p = encode_action(id);
-  if (!p) return refuse();
-  return transact(*p, {}, false);
+  if (!encode_action(tx_, id)) return refuse();
+  return transact(tx_, {}, false);
 }
 
 BusResult Bus::reset(std::uint8_t id) {
-  const auto p = encode_reset(id);
-  if (!p) return refuse();
-  auto r = transact(*p, {}, false);
+  if (!encode_reset(tx_, id)) return refuse();
+  auto r = transact(tx_, {}, false);
   if (r) {
     const ServoAssumptions factory{options_.default_status_return_level,
                                    options_.default_return_delay_us};
@@ -592,9 +595,8 @@ BusResult Bus::sync_write(std::uint8_t address, std::uint8_t data_len,
   for (const auto& e : entries) {
     if (!goal_allowed(e.id, address, e.data)) return refuse();
   }
-  const auto p = encode_sync_write(address, data_len, entries);
-  if (!p) return refuse();
-  auto r = transact(*p, {}, false);
+  if (!encode_sync_write(tx_, address, data_len, entries)) return refuse();
+  auto r = transact(tx_, {}, false);
   if (r) {
     for (const auto& e : entries) note_written(e.id, address, e.data);
   }

@@ -47,63 +47,69 @@ class Writer {
 
 constexpr std::size_t kMaxParams = 255 - 2;
 
-Encoded simple(std::uint8_t id, Instruction inst) {
+EncodeStatus simple(Packet& p, std::uint8_t id, Instruction inst) {
   if (!valid_target(id)) return fail(EncodeError::kBadId);
-  Packet p;
   Writer w(p, id, inst, 0);
   w.finish();
-  return p;
+  return {};
 }
 
-Encoded write_like(std::uint8_t id, Instruction inst, std::uint8_t address,
-                   std::span<const std::uint8_t> data) {
+EncodeStatus write_like(Packet& p, std::uint8_t id, Instruction inst, std::uint8_t address,
+                        std::span<const std::uint8_t> data) {
   if (!valid_target(id)) return fail(EncodeError::kBadId);
   if (data.empty()) return fail(EncodeError::kBadLength);
   if (data.size() + 1 > kMaxParams) return fail(EncodeError::kTooLong);
-  Packet p;
   Writer w(p, id, inst, data.size() + 1);
   w.put(address);
   w.put(data);
   w.finish();
+  return {};
+}
+
+// The packet-returning form of an encoder.
+template <class F>
+Encoded returned(F&& encode) {
+  Packet p;
+  if (auto s = encode(p); !s) return fail(s.error());
   return p;
 }
 
 }  // namespace
 
-Encoded encode_ping(std::uint8_t id) {
-  return simple(id, Instruction::kPing);
+EncodeStatus encode_ping(Packet& out, std::uint8_t id) {
+  return simple(out, id, Instruction::kPing);
 }
 
-Encoded encode_read(std::uint8_t id, std::uint8_t address, std::uint8_t count) {
+EncodeStatus encode_read(Packet& out, std::uint8_t id, std::uint8_t address, std::uint8_t count) {
   if (id > kMaxId) return fail(EncodeError::kBadId);  // broadcast: nobody would reply
   if (count == 0) return fail(EncodeError::kBadLength);
-  Packet p;
-  Writer w(p, id, Instruction::kRead, 2);
+  Writer w(out, id, Instruction::kRead, 2);
   w.put(address);
   w.put(count);
   w.finish();
-  return p;
+  return {};
 }
 
-Encoded encode_write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data) {
-  return write_like(id, Instruction::kWrite, address, data);
+EncodeStatus encode_write(Packet& out, std::uint8_t id, std::uint8_t address,
+                          std::span<const std::uint8_t> data) {
+  return write_like(out, id, Instruction::kWrite, address, data);
 }
 
-Encoded encode_reg_write(std::uint8_t id, std::uint8_t address,
-                         std::span<const std::uint8_t> data) {
-  return write_like(id, Instruction::kRegWrite, address, data);
+EncodeStatus encode_reg_write(Packet& out, std::uint8_t id, std::uint8_t address,
+                              std::span<const std::uint8_t> data) {
+  return write_like(out, id, Instruction::kRegWrite, address, data);
 }
 
-Encoded encode_action(std::uint8_t id) {
-  return simple(id, Instruction::kAction);
+EncodeStatus encode_action(Packet& out, std::uint8_t id) {
+  return simple(out, id, Instruction::kAction);
 }
 
-Encoded encode_reset(std::uint8_t id) {
-  return simple(id, Instruction::kReset);
+EncodeStatus encode_reset(Packet& out, std::uint8_t id) {
+  return simple(out, id, Instruction::kReset);
 }
 
-Encoded encode_sync_write(std::uint8_t address, std::uint8_t data_len,
-                          std::span<const SyncEntry> entries) {
+EncodeStatus encode_sync_write(Packet& out, std::uint8_t address, std::uint8_t data_len,
+                               std::span<const SyncEntry> entries) {
   if (data_len == 0 || entries.empty()) return fail(EncodeError::kBadLength);
   const std::size_t nparams = 2 + entries.size() * (std::size_t{data_len} + 1);
   if (nparams > kMaxParams) return fail(EncodeError::kTooLong);
@@ -111,8 +117,7 @@ Encoded encode_sync_write(std::uint8_t address, std::uint8_t data_len,
     if (e.id > kMaxId) return fail(EncodeError::kBadId);
     if (e.data.size() != data_len) return fail(EncodeError::kBadLength);
   }
-  Packet p;
-  Writer w(p, kBroadcastId, Instruction::kSyncWrite, nparams);
+  Writer w(out, kBroadcastId, Instruction::kSyncWrite, nparams);
   w.put(address);
   w.put(data_len);
   for (const auto& e : entries) {
@@ -120,7 +125,37 @@ Encoded encode_sync_write(std::uint8_t address, std::uint8_t data_len,
     w.put(e.data);
   }
   w.finish();
-  return p;
+  return {};
+}
+
+Encoded encode_ping(std::uint8_t id) {
+  return returned([&](Packet& p) { return encode_ping(p, id); });
+}
+
+Encoded encode_read(std::uint8_t id, std::uint8_t address, std::uint8_t count) {
+  return returned([&](Packet& p) { return encode_read(p, id, address, count); });
+}
+
+Encoded encode_write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data) {
+  return returned([&](Packet& p) { return encode_write(p, id, address, data); });
+}
+
+Encoded encode_reg_write(std::uint8_t id, std::uint8_t address,
+                         std::span<const std::uint8_t> data) {
+  return returned([&](Packet& p) { return encode_reg_write(p, id, address, data); });
+}
+
+Encoded encode_action(std::uint8_t id) {
+  return returned([&](Packet& p) { return encode_action(p, id); });
+}
+
+Encoded encode_reset(std::uint8_t id) {
+  return returned([&](Packet& p) { return encode_reset(p, id); });
+}
+
+Encoded encode_sync_write(std::uint8_t address, std::uint8_t data_len,
+                          std::span<const SyncEntry> entries) {
+  return returned([&](Packet& p) { return encode_sync_write(p, address, data_len, entries); });
 }
 
 }  // namespace snake3::dxl

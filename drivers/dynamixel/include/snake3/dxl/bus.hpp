@@ -128,8 +128,9 @@ struct ScanHit {
   std::uint8_t id;
   std::uint16_t model;
   std::uint8_t firmware;
-  std::uint32_t baud;  // the port's rate when found
-  ErrorBits error;     // the error bits of the reply
+  std::uint32_t baud;       // the port's rate when found
+  ErrorBits error;          // the error bits of the reply
+  bool model_read = false;  // Model Number and Firmware Version answered (else both 0)
 };
 
 class Bus {
@@ -240,6 +241,7 @@ class Bus {
   hal::SerialError last_port_error_ = hal::SerialError::kNotOpen;
   std::array<ServoAssumptions, kMaxId + 1> servos_{};
   std::array<std::uint8_t, kMaxPacketSize> rx_{};
+  Packet tx_{};  // the request being sent (encoded in place: no packet copied per request)
   // Wire time of 0..kMaxPacketSize bytes at wire_baud_ (0: not made yet).
   mutable std::array<hal::Nanos, kMaxPacketSize + 1> wire_{};
   mutable std::uint32_t wire_baud_ = 0;

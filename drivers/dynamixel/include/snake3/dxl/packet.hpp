@@ -57,6 +57,11 @@ using Encoded = Result<Packet, EncodeError>;
   return static_cast<std::uint8_t>(~sum & 0xFFU);
 }
 
+// Each encoder has two forms: one that returns the packet, and one that writes it into `out`
+// (the bus master's, so a transaction copies no 259-byte packet; `out` is unspecified after
+// an error).
+using EncodeStatus = Result<void, EncodeError>;
+
 [[nodiscard]] Encoded encode_ping(std::uint8_t id);
 // READ of `count` bytes from `address`. Broadcast is refused: nobody would reply.
 [[nodiscard]] Encoded encode_read(std::uint8_t id, std::uint8_t address, std::uint8_t count);
@@ -75,6 +80,19 @@ struct SyncEntry {
 // SYNC_WRITE (always to broadcast, no reply): start address, L, then N x [ID, L bytes].
 [[nodiscard]] Encoded encode_sync_write(std::uint8_t address, std::uint8_t data_len,
                                         std::span<const SyncEntry> entries);
+
+[[nodiscard]] EncodeStatus encode_ping(Packet& out, std::uint8_t id);
+[[nodiscard]] EncodeStatus encode_read(Packet& out, std::uint8_t id, std::uint8_t address,
+                                       std::uint8_t count);
+[[nodiscard]] EncodeStatus encode_write(Packet& out, std::uint8_t id, std::uint8_t address,
+                                        std::span<const std::uint8_t> data);
+[[nodiscard]] EncodeStatus encode_reg_write(Packet& out, std::uint8_t id, std::uint8_t address,
+                                            std::span<const std::uint8_t> data);
+[[nodiscard]] EncodeStatus encode_action(Packet& out, std::uint8_t id);
+[[nodiscard]] EncodeStatus encode_reset(Packet& out, std::uint8_t id);
+[[nodiscard]] EncodeStatus encode_sync_write(Packet& out, std::uint8_t address,
+                                             std::uint8_t data_len,
+                                             std::span<const SyncEntry> entries);
 
 // Wire size of the status packet a servo sends in reply to `instruction` (READ: of `count`
 // bytes). Every other instruction gets an empty status (6 bytes).
