@@ -21,7 +21,7 @@ done
 rt=()
 if chrt -f 40 true 2>/dev/null; then rt=(chrt -f 40); fi
 work="$(mktemp -d)"
-trap 'kill "${sim_pid:-0}" 2>/dev/null || true; rm -rf "${work}"' EXIT
+trap 'kill "${sim_pid:-0}" 2>/dev/null || true; [[ -n "${KEEP:-}" ]] || rm -rf "${work}"' EXIT
 
 failures=0
 table=""

@@ -184,7 +184,14 @@ void draw_line_panel(cairo_t* cr, const LinePanel& p, const Box& panel) {
   text(cr, area.x0, panel.y0 + 14.0, p.title, kPanelTitle, HAlign::kLeft, VAlign::kTop, true);
 
   std::vector<double> xticks;
-  const Scale xs = x_scale(p.x, area, xticks);
+  std::vector<double> all_x = p.x;
+  for (const auto& s : p.series) all_x.insert(all_x.end(), s.x.begin(), s.x.end());
+  const Scale xs = x_scale(all_x, area, xticks);
+  auto colour_of = [&](std::size_t si) {
+    const int c = p.series[si].colour;
+    return kPalette[(c >= 0 ? static_cast<std::size_t>(c) : si) % kPalette.size()];
+  };
+  auto dashed = [&](std::size_t si) { return p.series[si].dashed || si >= kPalette.size(); };
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
   for (const auto& s : p.series) {
@@ -234,20 +241,21 @@ void draw_line_panel(cairo_t* cr, const LinePanel& p, const Box& panel) {
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   for (std::size_t si = 0; si < p.series.size(); ++si) {
     const auto& s = p.series[si];
-    set_rgb(cr, kPalette[si % kPalette.size()]);
+    const std::vector<double>& sx = s.x.empty() ? p.x : s.x;
+    set_rgb(cr, colour_of(si));
     cairo_set_line_width(cr, 2.0);
-    if (si >= kPalette.size()) {
+    if (dashed(si)) {
       const double dash[] = {6.0, 4.0};
       cairo_set_dash(cr, dash, 2, 0.0);
     }
-    const std::size_t n = std::min(s.y.size(), p.x.size());
+    const std::size_t n = std::min(s.y.size(), sx.size());
     bool pen = false;
     for (std::size_t k = 0; k < n; ++k) {
       if (!std::isfinite(s.y[k])) {
         pen = false;
         continue;
       }
-      const double px = xs.map(p.x[k]);
+      const double px = xs.map(sx[k]);
       const double py = ys.map(s.y[k]);
       if (pen) {
         cairo_line_to(cr, px, py);
@@ -265,9 +273,9 @@ void draw_line_panel(cairo_t* cr, const LinePanel& p, const Box& panel) {
   double ly = area.y0 + 4.0;
   const double lx = area.x1 + 18.0;
   for (std::size_t si = 0; si < p.series.size(); ++si) {
-    set_rgb(cr, kPalette[si % kPalette.size()]);
+    set_rgb(cr, colour_of(si));
     cairo_set_line_width(cr, 3.0);
-    if (si >= kPalette.size()) {
+    if (dashed(si)) {
       const double dash[] = {6.0, 4.0};
       cairo_set_dash(cr, dash, 2, 0.0);
     }

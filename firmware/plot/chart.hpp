@@ -17,7 +17,10 @@ namespace snake3::plot {
 
 struct Series {
   std::string label;
-  std::vector<double> y;  // one value per x of the panel
+  std::vector<double> y;  // one value per x of the panel (or of its own x)
+  std::vector<double> x;  // its own x, for series sampled apart (empty: the panel's x)
+  int colour = -1;        // index into the palette (-1: by the series' position)
+  bool dashed = false;    // dashed (series past the palette's 7 colours always are)
 };
 
 struct RefLine {

@@ -25,15 +25,18 @@ constexpr std::uint8_t kAlarmShutdownBits = 0x24;
 constexpr std::uint8_t kStatusReturnLevel = 1;
 constexpr std::size_t kMaxChain = 32;
 
-// A write of the same value to the same address is harmless to repeat: sent again (up to
-// `retries` times) when its confirmation is lost, so one lost reply never fails a start-up.
+// A write of the same value to the same address: the bus retries it on any lost or garbled reply, with
+// its quiet waits, within bus.retries.
 dxl::BusResult write_idempotent(dxl::Bus& bus, std::uint8_t id, std::uint8_t address,
-                                std::span<const std::uint8_t> data, int retries) {
-  auto r = bus.write(id, address, data);
-  for (int i = 0; i < retries && !r && r.error() == BusError::kTimeout; ++i) {
-    r = bus.write(id, address, data);
-  }
-  return r;
+                                std::span<const std::uint8_t> data) {
+  return bus.write(id, address, data, dxl::Retry::kIdempotent);
+}
+
+// A reply that was lost or garbled: the write may well have taken.
+bool reply_failed(const dxl::BusResult& r) {
+  if (r) return false;
+  const BusError e = r.error();
+  return e != BusError::kPort && e != BusError::kPin && e != BusError::kRefused;
 }
 
 StartupError startup_error(std::string message) {
@@ -146,7 +149,7 @@ StartupStatus provision_servos(dxl::Bus& bus, const std::vector<JointMap>& joint
     bus.set_return_delay(id, dxl::return_delay_to_us(ee[at(dxl::kReturnDelayTime)]));
     // Torque off first: the e-manual allows EEPROM writes only with torque off.
     const std::array<std::uint8_t, 1> zero{0};
-    if (auto w = write_idempotent(bus, id, dxl::kTorqueEnable.address, zero, cfg.bus.retries); !w) {
+    if (auto w = write_idempotent(bus, id, dxl::kTorqueEnable.address, zero); !w) {
       return fail(failure(j, "torque off", w.error()));
     }
     struct Want {
@@ -169,10 +172,10 @@ StartupStatus provision_servos(dxl::Bus& bus, const std::vector<JointMap>& joint
       std::array<std::uint8_t, 2> data{dxl::lo_byte(w.value), dxl::hi_byte(w.value)};
       auto res = bus.write(id, w.reg->address, std::span(data.data(), w.reg->size));
       ++eeprom_writes;
-      // A lost confirmation (a late reply on a loaded host) is not a failed write: the
-      // register is read to see whether it took, and written once more only if not.
-      for (int attempt = 0; !res && res.error() == BusError::kTimeout && attempt < cfg.bus.retries;
-           ++attempt) {
+      // A lost or garbled confirmation (a late reply on a loaded host, line noise) is not a
+      // failed write: the register is read to see whether it took, and written once more
+      // only if not.
+      for (int attempt = 0; reply_failed(res) && attempt < cfg.bus.retries; ++attempt) {
         std::array<std::uint8_t, 2> now{};
         if (auto rr = bus.read(id, w.reg->address, std::span(now.data(), w.reg->size));
             rr && (w.reg->size == 2 ? dxl::get_u16(now[0], now[1]) : now[0]) == w.value) {
@@ -211,7 +214,7 @@ StartupStatus provision_servos(dxl::Bus& bus, const std::vector<JointMap>& joint
     }
     // RAM: Torque Limit from the same torque (it is reset to Max Torque at power-on anyway).
     std::array<std::uint8_t, 2> tl{dxl::lo_byte(torque_units), dxl::hi_byte(torque_units)};
-    if (auto w = write_idempotent(bus, id, dxl::kTorqueLimit.address, tl, cfg.bus.retries); !w) {
+    if (auto w = write_idempotent(bus, id, dxl::kTorqueLimit.address, tl); !w) {
       return fail(failure(j, "writing Torque Limit", w.error()));
     }
     bus.set_goal_limits(id, j.min_units, j.max_units);

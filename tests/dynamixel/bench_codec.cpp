@@ -70,7 +70,7 @@ void BM_BusRead2(benchmark::State& state) {
   std::uint64_t ok = 0;
   for (auto _ : state) {
     auto r = bus.read(1, 36, out);
-    ok += r && out[0] == 0x10 + 36 ? 1 : 0;
+    ok += r && out[0] == 0x10 + 36 ? 1U : 0U;
     benchmark::DoNotOptimize(ok);
   }
   if (ok != static_cast<std::uint64_t>(state.iterations())) state.SkipWithError("a read failed");

@@ -447,10 +447,10 @@ int cmd_fig7(const Options& o) {
   for (int j : {mid, 1, tr.joints}) {
     Series a = phy[static_cast<std::size_t>(j - 1)];
     a.label = "physics (MuJoCo + AX-12 law)";
-    a.rgb = tools::colour(0);
+    a.colour = tools::colour(0);
     Series b = lag[static_cast<std::size_t>(j - 1)];
     b.label = "Lagrange model (gait plan)";
-    b.rgb = tools::colour(1);
+    b.colour = tools::colour(1);
     b.dashed = true;
     panels.push_back({"joint " + std::to_string(j) + (j == mid ? " (middle)" : ""),
                       "t (s)",

@@ -1,17 +1,22 @@
 #pragma once
-// Line plots to PNG through cairo, for the comparisons of tools/physics (one figure = panels
-// stacked vertically, each with its axes, ticks, labels and a legend).
-#include <array>
+// The comparison figures of tools/physics, drawn by the project's one plotter (snake3::plot,
+// firmware/plot): panels stacked vertically, each series with its own x.
 #include <span>
 #include <string>
 #include <vector>
 
 namespace snake3::tools {
 
+// An entry of the plotter's palette (Okabe-Ito).
+struct Colour {
+  int index = 0;
+};
+[[nodiscard]] inline Colour colour(int i) { return Colour{i}; }
+
 struct Series {
   std::string label;
   std::vector<double> x, y;
-  std::array<double, 3> rgb{0.1, 0.3, 0.8};
+  Colour colour{0};
   bool dashed = false;
 };
 
@@ -24,8 +29,5 @@ struct Panel {
 [[nodiscard]] std::string write_png(const std::string& path, const std::string& title,
                                     std::span<const Panel> panels, int width_px = 1000,
                                     int panel_height_px = 330);
-
-// A palette of distinguishable colours.
-[[nodiscard]] std::array<double, 3> colour(int i);
 
 }  // namespace snake3::tools
