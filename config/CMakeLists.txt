@@ -6,6 +6,7 @@
 add_library(snake3_config STATIC
   src/bus_options.cpp
   src/config.cpp
+  src/emit.cpp
   src/gait_params.cpp
   src/plan_advice.cpp)
 target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

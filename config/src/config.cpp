@@ -104,7 +104,7 @@ struct Failure {
 // The schema's keys, per section, for unknown-key checks and "did you mean".
 const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
   static const std::map<std::string, std::vector<std::string>, std::less<>> s{
-      {"", {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim"}},
+      {"", {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim", "tune"}},
       {"robot",
        {"name", "links", "link_length", "link_mass", "com_offset", "inertia", "width", "height",
         "joint_axis_height", "link_end"}},
@@ -120,6 +120,8 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
        {"rate_hz", "on_fault", "missed_deadline_budget", "overload_time_s", "approach_speed_dps",
         "feedback", "max_tracking_error_deg", "tracking_fault_s"}},
       {"sim", {"backend", "seed"}},
+      {"tune", {"duration", "settle", "bounds"}},
+      {"tune.bounds", {"alpha", "kn", "wave_speed"}},
   };
   return s;
 }
@@ -698,6 +700,37 @@ SimConfig read_sim(const Ctx& ctx, const YAML::Node& root) {
   return s;
 }
 
+// tune.bounds.KEY: a list [lo, hi] of two finite numbers, lo < hi; whether the box lies within
+// the limits is the tuner's check (it names the limit).
+std::optional<std::pair<double, double>> read_bound(const MapReader& r, std::string_view key) {
+  const YAML::Node n = r.get(key);
+  if (!n.IsDefined() || n.IsNull()) return std::nullopt;
+  if (!n.IsSequence() || n.size() != 2) {
+    r.ctx().fail(Kind::kWrongType, n, r.child(key),
+                 "expected a list [lo, hi] of two numbers, got " + describe_node(n));
+  }
+  const double lo = r.number_of(n[0], r.child(key) + "[0]");
+  const double hi = r.number_of(n[1], r.child(key) + "[1]");
+  require(r, key, lo < hi,
+          "the lower bound must be below the upper one, got [" + fmt_num(lo) + ", " + fmt_num(hi) +
+              "]");
+  return std::make_pair(lo, hi);
+}
+
+TuneConfig read_tune(const Ctx& ctx, const YAML::Node& root) {
+  const MapReader r(ctx, root["tune"], "tune", "tune");
+  TuneConfig t;
+  t.duration_s = r.number("duration", t.duration_s);
+  require(r, "duration", t.duration_s > 0.0, "must be > 0 s, got " + fmt_num(t.duration_s));
+  t.settle_s = r.number("settle", t.settle_s);
+  require(r, "settle", t.settle_s >= 0.0, "must be >= 0 s, got " + fmt_num(t.settle_s));
+  const MapReader b(ctx, r.get("bounds"), "tune.bounds", "tune.bounds");
+  t.bounds.alpha_rad = read_bound(b, "alpha");
+  t.bounds.kn = read_bound(b, "kn");
+  t.bounds.wave_speed_mps = read_bound(b, "wave_speed");
+  return t;
+}
+
 [[noreturn]] void override_error(const std::string& text, std::string key, std::string msg) {
   ConfigError e;
   e.kind = Kind::kOverride;
@@ -795,6 +828,7 @@ Config parse_tree(const std::string& file, YAML::Node root,
   c.bus = read_bus(ctx, root);
   c.loop = read_loop(ctx, root, c.limits);
   c.sim = read_sim(ctx, root);
+  c.tune = read_tune(ctx, root);
   for (const auto section : optional_sections()) {
     const YAML::Node n = root[std::string(section)];
     if (!n.IsDefined() || n.IsNull()) c.defaulted_sections.emplace_back(section);

@@ -184,7 +184,9 @@ void draw_line_panel(cairo_t* cr, const LinePanel& p, const Box& panel) {
   text(cr, area.x0, panel.y0 + 14.0, p.title, kPanelTitle, HAlign::kLeft, VAlign::kTop, true);
 
   std::vector<double> xticks;
-  const Scale xs = x_scale(p.x, area, xticks);
+  std::vector<double> all_x = p.x;  // the panel's x and every series' own
+  for (const auto& s : p.series) all_x.insert(all_x.end(), s.x.begin(), s.x.end());
+  const Scale xs = x_scale(all_x, area, xticks);
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
   for (const auto& s : p.series) {
@@ -240,15 +242,22 @@ void draw_line_panel(cairo_t* cr, const LinePanel& p, const Box& panel) {
       const double dash[] = {6.0, 4.0};
       cairo_set_dash(cr, dash, 2, 0.0);
     }
-    const std::size_t n = std::min(s.y.size(), p.x.size());
+    const std::vector<double>& sx = s.x.empty() ? p.x : s.x;
+    const std::size_t n = std::min(s.y.size(), sx.size());
     bool pen = false;
     for (std::size_t k = 0; k < n; ++k) {
-      if (!std::isfinite(s.y[k])) {
+      if (!std::isfinite(s.y[k]) || !std::isfinite(sx[k])) {
         pen = false;
         continue;
       }
-      const double px = xs.map(p.x[k]);
+      const double px = xs.map(sx[k]);
       const double py = ys.map(s.y[k]);
+      if (s.style == Series::Style::kMarkers) {
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, px, py, s.marker_px, 0.0, 2.0 * std::numbers::pi);
+        cairo_fill(cr);
+        continue;
+      }
       if (pen) {
         cairo_line_to(cr, px, py);
       } else {
@@ -271,9 +280,16 @@ void draw_line_panel(cairo_t* cr, const LinePanel& p, const Box& panel) {
       const double dash[] = {6.0, 4.0};
       cairo_set_dash(cr, dash, 2, 0.0);
     }
-    cairo_move_to(cr, lx, ly + 9.0);
-    cairo_line_to(cr, lx + 30.0, ly + 9.0);
-    cairo_stroke(cr);
+    if (p.series[si].style == Series::Style::kMarkers) {
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, lx + 15.0, ly + 9.0, std::max(3.0, p.series[si].marker_px), 0.0,
+                2.0 * std::numbers::pi);
+      cairo_fill(cr);
+    } else {
+      cairo_move_to(cr, lx, ly + 9.0);
+      cairo_line_to(cr, lx + 30.0, ly + 9.0);
+      cairo_stroke(cr);
+    }
     cairo_set_dash(cr, nullptr, 0, 0.0);
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
     text(cr, lx + 38.0, ly + 9.0, p.series[si].label, kFont, HAlign::kLeft, VAlign::kMiddle);

@@ -16,8 +16,13 @@
 namespace snake3::plot {
 
 struct Series {
+  enum class Style { kLine, kMarkers };
   std::string label;
-  std::vector<double> y;  // one value per x of the panel
+  std::vector<double> y;  // one value per x of the panel (or of `x` below)
+  // Empty: the panel's x. Otherwise this series' own x, one per y (a scatter of candidates).
+  std::vector<double> x{};
+  Style style = Style::kLine;  // kMarkers: a filled dot at each point, no line
+  double marker_px = 3.0;      // dot radius
 };
 
 struct RefLine {

@@ -67,6 +67,9 @@ int run_run(const RunFlags& f) {
   opt.lossless_telemetry = conn->simulated() && !f.conn.realtime;
   opt.telemetry_extra = physics_telemetry(*conn);  // com_x_m,com_z_m on sim.backend: physics
   opt.plan_check = !f.no_plan_check;
+  // The steady-speed window (physics_run.hpp) over the run's length: what `snake3 tune` measures.
+  PhysicsProbe probe(*conn, *cfg, opt.duration_s > 0 ? opt.duration_s : cfg->gait.duration_s);
+  opt.on_tick = probe.hook();
   // Simulated time runs as fast as the CPU: real-time priority would only starve the host.
   opt.realtime_priority = !f.no_rt && !(conn->simulated() && !f.conn.realtime);
 
@@ -77,7 +80,7 @@ int run_run(const RunFlags& f) {
         fmt::format("snake3 run: {} on {}", cfg->robot.name,
                     conn->simulated() ? std::string("the in-process virtual bus") : conn->path());
     std::fputs(format_summary(robot.summary(), robot.joints(), title).c_str(), stdout);
-    std::fputs(physics_summary(*conn).c_str(), stdout);
+    std::fputs(physics_summary(*conn, &probe).c_str(), stdout);
     std::fflush(stdout);
   } else if (rc == kExitOk && !robot.summary().outcome.empty()) {
     std::printf("snake3 run: %s\n", robot.summary().outcome.c_str());  // a stop during start-up

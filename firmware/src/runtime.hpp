@@ -20,6 +20,7 @@
 // only).
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -65,6 +66,10 @@ struct RunOptions {
   // an overload is shown on the physics-backed bus. A joint-range refusal still stands (exit 4),
   // and the last-line range check before every goal is never skipped.
   bool plan_check = true;
+  // Called at the end of every tick with its gait time (s; negative during the approach), after
+  // the feedback reads: the physics run's steady-speed probe (physics_run.hpp). It runs inside
+  // the tick: it must not allocate, block or throw.
+  std::function<void(double)> on_tick;
 };
 
 // RunOptions::duration_s when no --duration was given (the configuration's run length).

@@ -318,6 +318,7 @@ bool Robot::tick() {
     }
     if (telemetry_->failed()) monitor_.on_telemetry_failed(last_t_s_);
   }
+  if (opt_.on_tick) opt_.on_tick(last_t_s_);
   ++status_ticks_;
   status_worst_late_ = std::max(status_worst_late_, tm.late);
 

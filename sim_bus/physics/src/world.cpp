@@ -130,6 +130,7 @@ void World::step() {
     torque_nm_[k] = t;
     if (servo_[k].torque_enabled) demand_nm_[k] -= motor_.back_emf_damping() * omega;
     peak_nm_[k] = std::max(peak_nm_[k], std::fabs(torque_nm_[k]));
+    work_j_ += std::fabs(t * omega) * model_->opt.timestep;
   }
 }
 

@@ -20,6 +20,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "snake3/core/result.hpp"
@@ -119,6 +120,21 @@ struct SimConfig {
   std::uint64_t seed = 1;
 };
 
+// `snake3 tune` (docs/tuner.md): the search box of the gait keys and how one candidate is run.
+// Only the tuner reads it; an absent section is not listed in Config::defaulted_sections.
+struct TuneBounds {
+  // [lo, hi] of gait.alpha (rad), gait.kn and gait.wave_speed (m/s); empty optional = the
+  // default box derived from the limits (docs/tuner.md, "Bounds").
+  std::optional<std::pair<double, double>> alpha_rad, kn, wave_speed_mps;
+};
+struct TuneConfig {
+  double duration_s = 20.0;  // gait time of one candidate's physics run (= run --duration), > 0
+  // The steady-speed window starts this long after the start ramp (s, >= 0) and ends where the
+  // stop ramp begins: [gait.ramp + settle, duration - gait.ramp] of gait time.
+  double settle_s = 1.0;
+  TuneBounds bounds;
+};
+
 struct Config {
   std::string source;  // the file it came from ("" for text parsed directly)
   RobotConfig robot;
@@ -129,6 +145,7 @@ struct Config {
   BusConfig bus;
   LoopConfig loop;
   SimConfig sim;
+  TuneConfig tune;
   // The optional sections absent from the file (or empty), in schema order, e.g. {"limits",
   // "loop"}: each took the defaults of the schema. The firmware logs them at start-up, so a
   // forgotten section is seen, not silently replaced. robot and gait are required (an error).

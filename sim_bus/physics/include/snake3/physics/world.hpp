@@ -69,6 +69,11 @@ class World {
   // bus samples would miss between two reads.
   [[nodiscard]] double take_peak_torque(int joint);
 
+  // Mechanical work the motors have done since create() (J): the sum over joints and steps of
+  // |torque x joint speed| x step, motoring and braking alike (a servo does not recover energy),
+  // the numerator of the cost of transport (`snake3 tune --objective cost-of-transport`).
+  [[nodiscard]] double mechanical_work_j() const { return work_j_; }
+
   // Whole-body CoM (m), world frame: x forward (head-first), z up, floor at z = 0.
   [[nodiscard]] Vec3 com();
   // Absolute pitch of the head link, θ_1 (rad), the paper's sign.
@@ -90,6 +95,7 @@ class World {
   std::vector<double> goal_rad_, torque_nm_, duty_, demand_nm_, peak_nm_;
   std::vector<ServoSettings> servo_;
   bool kinematics_stale_ = true;
+  double work_j_ = 0.0;
 };
 
 }  // namespace snake3::sim::physics
