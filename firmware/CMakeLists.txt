@@ -22,7 +22,8 @@ endif()
 file(GLOB SNAKE3_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(NOT SNAKE3_WITH_PLOT)
   # No cairo (the cross build): `snake3 plan --plot` answers that this build has no plots.
-  list(REMOVE_ITEM SNAKE3_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/plot_plan.cpp)
+  list(REMOVE_ITEM SNAKE3_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/plot_plan.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/src/plot_tune.cpp)
 endif()
 add_library(snake3_app OBJECT ${SNAKE3_APP_SOURCES})
 target_include_directories(snake3_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -33,6 +34,20 @@ foreach(dep snake3_config snake3_plot snake3_dynamixel snake3_hal_linux snake3_g
     target_link_libraries(snake3_app PUBLIC ${dep})
   endif()
 endforeach()
+# `snake3 tune` (docs/tuner.md) searches with NLopt (libnlopt-cxx-dev) on the physics backend:
+# without either the command only says what it needs.
+find_package(NLopt 2.7 CONFIG QUIET)
+if(NLopt_FOUND AND TARGET snake3_physics_bus)
+  if(TARGET NLopt::nlopt_cxx)
+    target_link_libraries(snake3_app PUBLIC NLopt::nlopt_cxx)
+  else()
+    target_link_libraries(snake3_app PUBLIC NLopt::nlopt)
+  endif()
+  target_compile_definitions(snake3_app PUBLIC SNAKE3_HAVE_NLOPT=1)
+  message(STATUS "snake3: NLopt ${NLopt_VERSION} found - building snake3 tune")
+else()
+  message(STATUS "snake3: NLopt or MuJoCo not found - snake3 tune says it needs them")
+endif()
 snake3_target_defaults(snake3_app)
 target_compile_definitions(snake3_app PUBLIC SNAKE3_WITH_PLOT=$<BOOL:${SNAKE3_WITH_PLOT}>)
 

@@ -15,6 +15,7 @@ Action add_run(CLI::App& parent);
 Action add_scan(CLI::App& parent);
 Action add_set_baud(CLI::App& parent);
 Action add_set_id(CLI::App& parent);
+Action add_tune(CLI::App& parent);
 
 // Every subcommand, in name order.
 [[nodiscard]] std::span<const AddCommand> commands();
