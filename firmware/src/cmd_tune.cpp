@@ -344,10 +344,14 @@ int run_tune(const TuneFlags& f) {
               own.feasible ? "" : describe(own.binding).c_str());
 
   if (!r.best) {
-    // Which limit binds everywhere: the one that bound the most candidates (all, when alone).
+    // Which limit binds everywhere: the one broken by the most candidates (by all, at best).
     TuneLimit worst = TuneLimit::kNone;
     int most = 0;
-    for (const auto& [limit, count] : bound) {
+    for (unsigned l = 1; l <= static_cast<unsigned>(TuneLimit::kNoTravel); ++l) {
+      const auto limit = static_cast<TuneLimit>(l);
+      const auto count =
+          static_cast<int>(std::count_if(r.evaluations.begin(), r.evaluations.end(),
+                                         [&](const TuneEvaluation& e) { return e.breaks(limit); }));
       if (count > most) {
         most = count;
         worst = limit;

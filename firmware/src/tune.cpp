@@ -162,6 +162,7 @@ void set_objective(TuneEvaluation& e, TuneObjective objective) {
 
 // Raises the constraint to `g` with `limit` as the binding one when it is the worst so far.
 void bind(TuneEvaluation& e, double g, TuneLimit limit) {
+  if (g > 0) e.broken |= 1U << static_cast<unsigned>(limit);
   if (g > e.constraint || e.binding == TuneLimit::kNone) {
     if (g > e.constraint) e.constraint = g;
     if (g > 0) e.binding = limit;
@@ -189,6 +190,7 @@ TuneEvaluation tune_evaluate(const config::Config& base, const TuneVector& x,
   if (!inputs) {
     e.note = inputs.error().describe();
     e.binding = TuneLimit::kJointRange;
+    e.broken |= 1U << static_cast<unsigned>(e.binding);
     e.constraint = 1.0;
     set_objective(e, objective);
     return e;
@@ -231,6 +233,7 @@ TuneEvaluation tune_evaluate(const config::Config& base, const TuneVector& x,
                              : 0.0;
     e.constraint = std::max({e.constraint, ratio, kFeasibleSlack});
     e.binding = l;
+    e.broken |= 1U << static_cast<unsigned>(l);
     e.note = config::describe(*c.violation);
     set_objective(e, objective);
     return e;
@@ -250,6 +253,7 @@ TuneEvaluation tune_evaluate(const config::Config& base, const TuneVector& x,
   if (!conn) {
     e.note = error;
     e.binding = TuneLimit::kServoAlarm;
+    e.broken |= 1U << static_cast<unsigned>(e.binding);
     e.constraint = std::max(e.constraint, kFeasibleSlack);
     set_objective(e, objective);
     return e;
@@ -282,15 +286,20 @@ TuneEvaluation tune_evaluate(const config::Config& base, const TuneVector& x,
   if (e.run_exit != kExitOk || !m.complete) {
     e.constraint = std::max(e.constraint, kFeasibleSlack);
     e.binding = TuneLimit::kServoAlarm;
+    e.broken |= 1U << static_cast<unsigned>(e.binding);
     e.note = !s.fault_text.empty()
                  ? s.fault_text
                  : fmt::format("the run ended with exit {} ({})", e.run_exit, s.outcome);
   } else if (objective == TuneObjective::kCostOfTransport && !std::isfinite(e.cost_of_transport)) {
     e.constraint = std::max(e.constraint, kFeasibleSlack);
     e.binding = TuneLimit::kNoTravel;
+    e.broken |= 1U << static_cast<unsigned>(e.binding);
   }
   e.feasible = e.constraint <= 0.0;
-  if (e.feasible) e.binding = TuneLimit::kNone;
+  if (e.feasible) {
+    e.binding = TuneLimit::kNone;
+    e.broken = 0;
+  }
   set_objective(e, objective);
   return e;
 }
@@ -385,10 +394,14 @@ class Island {
     return u;
   }
 
-  // NLopt asks for the objective, then the constraint, of the same point: evaluated once.
+  // NLopt asks for the objective, then the constraint, of the same point, and COBYLA may come
+  // back to a point it has seen: each point is evaluated once (the model is deterministic).
   const TuneEvaluation& at(const double* u) {
     const TuneVector x = to_x(u);
     if (!evaluations_.empty() && evaluations_.back().x == x) return evaluations_.back();
+    for (const auto& e : evaluations_) {
+      if (e.x == x) return e;
+    }
     TuneEvaluation e = tune_evaluate(base_, x, opt_.objective);
     e.island = index_;
     e.local = local_;

@@ -55,6 +55,10 @@ struct TuneEvaluation {
   int run_exit = 0;  // the run's exit code (0, 3 fault, ...)
   bool feasible = false;
   TuneLimit binding = TuneLimit::kNone;  // the worst limit (when infeasible: the one broken)
+  unsigned broken = 0;                   // every limit broken: bit 1 << TuneLimit
+  [[nodiscard]] bool breaks(TuneLimit l) const {
+    return (broken & (1U << static_cast<unsigned>(l))) != 0;
+  }
   double constraint = 0;  // worst limit ratio - 1 over every limit (<= 0: within all)
   double objective = 0;   // what is minimised: -speed (mm/s) or the cost of transport
   double speed_mps = 0;   // steady speed (physics_run.hpp), + head first
