@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev      # snake3 plan --plot: PNG plots with anti-aliased text
   libmujoco-dev libqhull-dev   # optional: sim.backend physics; MuJoCo's CMake package needs qhull
+  libnlopt-cxx-dev   # optional: snake3 tune's optimiser (GN_ISRES, LN_COBYLA), with MuJoCo
   clang-14 libfuzzer-14-dev libclang-rt-14-dev   # the status-parser fuzzer
   clang-format clang-tidy
 )

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <filesystem>
@@ -141,8 +142,22 @@ std::string table(const TuneResult& r, const config::Config& cfg) {
       "rank  alpha rad   K_n   wave m/s  period s  speed mm/s   CoT   peak measured load per "
       "joint (N·m){}  | margins: range deg  speed deg/s  torque N·m  load N·m  stability mm\n",
       std::string(static_cast<std::size_t>(std::max(0, joints * 6 - 32)), ' '));
-  for (std::size_t k = 0; k < idx.size() && k < kTableRows; ++k) {
-    const auto& e = r.evaluations[idx[k]];
+  // Distinct gaits: COBYLA's last steps differ in the fifth digit; one row for them.
+  std::vector<const TuneEvaluation*> shown;
+  for (std::size_t i : idx) {
+    const auto& e = r.evaluations[i];
+    const bool seen = std::any_of(shown.begin(), shown.end(), [&](const TuneEvaluation* s) {
+      for (int k = 0; k < kTuneParams; ++k) {
+        const auto p = static_cast<std::size_t>(k);
+        if (std::fabs(s->x[p] - e.x[p]) > 1e-3 * std::fabs(s->x[p])) return false;
+      }
+      return true;
+    });
+    if (!seen) shown.push_back(&e);
+    if (shown.size() == kTableRows) break;
+  }
+  for (std::size_t k = 0; k < shown.size(); ++k) {
+    const auto& e = *shown[k];
     std::string loads;
     for (double v : e.peak_load_nm) loads += fmt::format(" {:5.3f}", v);
     s += fmt::format(

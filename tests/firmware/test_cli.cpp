@@ -116,7 +116,8 @@ TEST(Cli, TheRealCommandsRefuseBadNumbersBeforeRunning) {
 TEST(Cli, HelpAtTheTopAndPerCommandExits0AndListsTheFlags) {
   const auto top = cli({"--help"});
   EXPECT_EQ(top.code, kExitOk);
-  for (const char* name : {"calibrate", "plan", "relax", "run", "scan", "set-baud", "set-id"}) {
+  for (const char* name :
+       {"calibrate", "plan", "relax", "run", "scan", "set-baud", "set-id", "tune"}) {
     EXPECT_NE(top.out.find(name), std::string::npos) << name;
   }
   EXPECT_NE(top.out.find("exit codes: 0 done, 2 usage/config error"), std::string::npos);
@@ -130,6 +131,9 @@ TEST(Cli, HelpAtTheTopAndPerCommandExits0AndListsTheFlags) {
       {"calibrate", {"--yes", "--write", "--config"}},
       {"relax", {"--sim", "--port", "--config"}},
       {"plan", {"--config", "--set", "--rate", "--csv", "--plot", "--plot-joints"}},
+      {"tune",
+       {"--config", "--set", "--objective", "--evals", "--budget-s", "--jobs", "--seed", "--out",
+        "--csv", "--plot"}},
   };
   for (const auto& [cmd, names] : flags) {
     for (const char* h : {"--help", "-h"}) {
