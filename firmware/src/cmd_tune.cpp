@@ -146,10 +146,10 @@ std::string table(const TuneResult& r, const config::Config& cfg) {
   std::vector<const TuneEvaluation*> shown;
   for (std::size_t i : idx) {
     const auto& e = r.evaluations[i];
-    const bool seen = std::any_of(shown.begin(), shown.end(), [&](const TuneEvaluation* s) {
+    const bool seen = std::any_of(shown.begin(), shown.end(), [&](const TuneEvaluation* o) {
       for (int k = 0; k < kTuneParams; ++k) {
         const auto p = static_cast<std::size_t>(k);
-        if (std::fabs(s->x[p] - e.x[p]) > 1e-3 * std::fabs(s->x[p])) return false;
+        if (std::fabs(o->x[p] - e.x[p]) > 1e-3 * std::fabs(o->x[p])) return false;
       }
       return true;
     });
