@@ -16,11 +16,15 @@
 namespace snake3::plot {
 
 struct Series {
+  enum class Style { kLine, kMarkers };
   std::string label;
-  std::vector<double> y;  // one value per x of the panel (or of its own x)
-  std::vector<double> x;  // its own x, for series sampled apart (empty: the panel's x)
-  int colour = -1;        // index into the palette (-1: by the series' position)
-  bool dashed = false;    // dashed (series past the palette's 7 colours always are)
+  std::vector<double> y;  // one value per x of the panel (or of `x` below)
+  // Empty: the panel's x. Otherwise this series' own x, one per y (a scatter of candidates).
+  std::vector<double> x{};
+  Style style = Style::kLine;  // kMarkers: a filled dot at each point, no line
+  double marker_px = 3.0;      // dot radius
+  int colour = -1;             // index into the palette (-1: by the series' position)
+  bool dashed = false;         // dashed (series past the palette's colours always are)
 };
 
 struct RefLine {

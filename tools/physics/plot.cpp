@@ -16,7 +16,10 @@ std::string write_png(const std::string& path, const std::string& title,
     lp.x_label = p.xlabel;
     lp.y_label = p.ylabel;
     for (const Series& s : p.series) {
-      lp.series.push_back(plot::Series{s.label, s.y, s.x, s.colour.index, s.dashed});
+      plot::Series ps{s.label, s.y, s.x};
+      ps.colour = s.colour.index;
+      ps.dashed = s.dashed;
+      lp.series.push_back(std::move(ps));
     }
     f.panels.emplace_back(std::move(lp));
   }
