@@ -15,3 +15,4 @@ snake3_add_gtest(test_gait_plan SOURCES test_plan.cpp LIBS snake3_gait LABELS un
 snake3_add_gtest(test_gait_check SOURCES test_check.cpp LIBS snake3_gait LABELS unit TIMEOUT 900)
 snake3_add_gtest(test_gait_no_alloc SOURCES test_no_alloc.cpp LIBS snake3_gait LABELS unit)
 snake3_add_benchmark(bench_gait SOURCES bench_gait.cpp LIBS snake3_gait)
+snake3_add_gtest(test_gait_live SOURCES test_live_gait.cpp LIBS snake3_gait LABELS unit)

@@ -61,6 +61,9 @@ class Trajectory {
  public:
   static constexpr double kNever = std::numeric_limits<double>::infinity();
 
+  // An empty trajectory (no joints), to be assigned; sample() then yields no joints.
+  Trajectory() = default;
+
   // Precondition: validate(robot, gait) is empty (checked by the caller at start-up).
   Trajectory(const RobotParams& robot, const GaitParams& gait);
 
@@ -75,6 +78,7 @@ class Trajectory {
   // Stateful convenience for the firmware: later sample() calls honour the stop request.
   void stop_at(double stop_t_s, double ramp_s);
   [[nodiscard]] double stop_time_s() const { return stop_t_s_; }
+  [[nodiscard]] double stop_ramp_s() const { return stop_ramp_s_; }
 
   // Time after which every joint is at rest (paper: T; continuous: duration, or the end of the
   // stop ramp; kNever for a continuous gait that runs forever and has no stop request).
