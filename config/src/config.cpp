@@ -7,6 +7,8 @@
 // once at start-up, never inside the control loop.
 #include "snake3/config/config.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -104,7 +106,7 @@ struct Failure {
 // The schema's keys, per section, for unknown-key checks and "did you mean".
 const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
   static const std::map<std::string, std::vector<std::string>, std::less<>> s{
-      {"", {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim"}},
+      {"", {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim", "http"}},
       {"robot",
        {"name", "links", "link_length", "link_mass", "com_offset", "inertia", "width", "height",
         "joint_axis_height", "link_end"}},
@@ -120,6 +122,7 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
        {"rate_hz", "on_fault", "missed_deadline_budget", "overload_time_s", "approach_speed_dps",
         "feedback", "max_tracking_error_deg", "tracking_fault_s"}},
       {"sim", {"backend", "seed"}},
+      {"http", {"listen", "token", "stream_hz"}},
   };
   return s;
 }
@@ -698,6 +701,40 @@ SimConfig read_sim(const Ctx& ctx, const YAML::Node& root) {
   return s;
 }
 
+// The console (off by default): no section, or `listen: null`, means no server. The token, when
+// given, must be long enough to guess no faster than the random one and safe in a header.
+HttpConfig read_http(const Ctx& ctx, const YAML::Node& root, const LoopConfig& loop) {
+  const MapReader r(ctx, root["http"], "http", "http");
+  HttpConfig h;
+  const YAML::Node listen = r.get("listen");
+  if (listen.IsDefined() && !listen.IsNull()) {
+    if (!listen.IsScalar()) {
+      ctx.fail(Kind::kWrongType, listen, "http.listen",
+               "expected [ADDR:]PORT, got " + describe_node(listen));
+    }
+    auto l = parse_http_listen(listen.Scalar());
+    if (!l) ctx.fail(Kind::kBadValue, listen, "http.listen", l.error());
+    h.listen = *l;
+  }
+  h.token = r.string("token", "");
+  if (r.has("token")) {
+    require(r, "token", h.token.size() >= 16 && h.token.size() <= 128,
+            "must be 16..128 characters, got " + std::to_string(h.token.size()));
+    const bool plain =
+        std::all_of(h.token.begin(), h.token.end(), [](char ch) { return ch > ' ' && ch < 127; });
+    require(r, "token", plain, "must be printable ASCII without spaces");
+  }
+  h.stream_hz = r.number("stream_hz", h.stream_hz);
+  require(r, "stream_hz", h.stream_hz > 0.0 && h.stream_hz <= 100.0,
+          "must be in (0, 100] Hz, got " + fmt_num(h.stream_hz));
+  require(r, "stream_hz", h.stream_hz <= loop.rate_hz,
+          "must be <= loop.rate_hz (" + fmt_num(loop.rate_hz) +
+              " Hz: the stream is decimated "
+              "from the loop), got " +
+              fmt_num(h.stream_hz));
+  return h;
+}
+
 [[noreturn]] void override_error(const std::string& text, std::string key, std::string msg) {
   ConfigError e;
   e.kind = Kind::kOverride;
@@ -795,6 +832,7 @@ Config parse_tree(const std::string& file, YAML::Node root,
   c.bus = read_bus(ctx, root);
   c.loop = read_loop(ctx, root, c.limits);
   c.sim = read_sim(ctx, root);
+  c.http = read_http(ctx, root, c.loop);
   for (const auto section : optional_sections()) {
     const YAML::Node n = root[std::string(section)];
     if (!n.IsDefined() || n.IsNull()) c.defaulted_sections.emplace_back(section);
@@ -825,6 +863,29 @@ Result<Config, ConfigError> parse_guarded(const std::string& file, std::string_v
 }
 
 }  // namespace
+
+Result<HttpListen, std::string> parse_http_listen(std::string_view text) {
+  HttpListen l;
+  std::string_view port = text;
+  if (const auto colon = text.rfind(':'); colon != std::string_view::npos) {
+    const std::string addr(text.substr(0, colon));
+    port = text.substr(colon + 1);
+    in_addr parsed{};
+    if (addr.empty() || inet_pton(AF_INET, addr.c_str(), &parsed) != 1) {
+      return fail("'" + addr +
+                  "' is not an IPv4 address (e.g. 127.0.0.1, or 0.0.0.0 for every "
+                  "interface)");
+    }
+    l.address = addr;
+  }
+  const auto p = to_int(port);
+  if (!p || *p < 0 || *p > 65535) {
+    return fail("expected [ADDR:]PORT with PORT in 0..65535 (0: any free port), got '" +
+                std::string(text) + "'");
+  }
+  l.port = static_cast<int>(*p);
+  return l;
+}
 
 std::span<const std::string_view> optional_sections() {
   static constexpr std::string_view kSections[] = {"contact", "limits", "servos",

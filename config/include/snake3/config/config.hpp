@@ -119,6 +119,21 @@ struct SimConfig {
   std::uint64_t seed = 1;
 };
 
+// The operator console (`snake3 run --http`, docs/console.md). Off unless `listen` is set.
+struct HttpListen {
+  std::string address = "127.0.0.1";  // IPv4 dotted quad; 0.0.0.0 = every interface
+  int port = 0;                       // 0..65535; 0 = an ephemeral port chosen at start
+};
+struct HttpConfig {
+  std::optional<HttpListen> listen;  // none (the default) = no console
+  std::string token;                 // "" = 128 random bits made at start
+  double stream_hz = 25.0;           // GET /api/telemetry's rate, (0, 100] and <= loop.rate_hz
+};
+
+// "[ADDR:]PORT" (ADDR defaults to 127.0.0.1) as `http.listen` and `--http` take it; the message
+// of what is wrong otherwise.
+[[nodiscard]] Result<HttpListen, std::string> parse_http_listen(std::string_view text);
+
 struct Config {
   std::string source;  // the file it came from ("" for text parsed directly)
   RobotConfig robot;
@@ -129,6 +144,7 @@ struct Config {
   BusConfig bus;
   LoopConfig loop;
   SimConfig sim;
+  HttpConfig http;
   // The optional sections absent from the file (or empty), in schema order, e.g. {"limits",
   // "loop"}: each took the defaults of the schema. The firmware logs them at start-up, so a
   // forgotten section is seen, not silently replaced. robot and gait are required (an error).
