@@ -8,6 +8,7 @@
 #include "cli.hpp"
 #include "command.hpp"
 #include "connection.hpp"
+#include "console_run.hpp"
 #include "exit_codes.hpp"
 #include "physics_run.hpp"
 #include "run_summary.hpp"
@@ -22,7 +23,8 @@ constexpr double kDefaultSimDurationS = 20.0;
 
 constexpr const char* kSynopsis =
     "--config FILE [--set key=value ...] (--sim | --port PATH [--baud BPS]) [--duration S] "
-    "[--rate HZ] [--telemetry FILE.csv] [--on-fault hold|relax] [--no-plan-check]";
+    "[--rate HZ] [--telemetry FILE.csv] [--on-fault hold|relax] [--no-plan-check] "
+    "[--http [ADDR:]PORT [--wait-for-start]]";
 
 struct RunFlags {
   ConnectionFlags conn;
@@ -32,6 +34,7 @@ struct RunFlags {
   std::string on_fault;  // a --set loop.on_fault=...
   bool no_rt = false;
   bool no_plan_check = false;
+  ConsoleFlags console;  // --http, --wait-for-start (console_run.hpp)
 };
 
 int run_run(const RunFlags& f) {
@@ -70,8 +73,18 @@ int run_run(const RunFlags& f) {
   // Simulated time runs as fast as the CPU: real-time priority would only starve the host.
   opt.realtime_priority = !f.no_rt && !(conn->simulated() && !f.conn.realtime);
 
+  // The operator console, before the start-up so its URL and token lead the log.
+  int console_rc = kExitOk;
+  auto console = open_console(*cfg, f.console, opt, console_rc);
+  if (console_rc != kExitOk) return console_rc;
+  if (console) {
+    opt.console = console->link();
+    opt.wait_for_start = f.console.wait_for_start;
+  }
+
   Robot robot(conn->port(), conn->clock(), conn->pin(), *cfg, opt);
   const int rc = robot.run();
+  if (console) console->after_run();
   if (robot.summary().ticks > 0 || rc == kExitFault) {
     const std::string title =
         fmt::format("snake3 run: {} on {}", cfg->robot.name,
@@ -107,6 +120,12 @@ Action add_run(CLI::App& parent) {
   cmd.add_flag("--no-plan-check", f->no_plan_check,
                "run a gait the planner refuses for torque, speed or stability (the servos' limits "
                "and the fault rules still apply; a joint-range refusal stands)");
+  cmd.add_option("--http", f->console.http,
+                 "serve the operator console on ADDR:PORT (ADDR default 127.0.0.1; 0.0.0.0 for "
+                 "every interface; PORT 0: any free port; default: http.listen)")
+      ->type_name("[ADDR:]PORT");
+  cmd.add_flag("--wait-for-start", f->console.wait_for_start,
+               "with --http: hold the present pose until the console's POST /api/start");
   return [f] { return run_run(*f); };
 }
 

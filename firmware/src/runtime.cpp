@@ -114,7 +114,8 @@ std::string Robot::describe_fault() const {
 
 void Robot::apply_policy(bool fault) {
   PolicyInput in;
-  in.policy = cfg_.loop.on_fault;
+  // The console's relax is an emergency stop: torque off on every servo, whatever on_fault says.
+  in.policy = relax_requested_ ? config::OnFault::kRelax : cfg_.loop.on_fault;
   in.fault = fault;
   in.joints = joints_;
   in.monitor = &monitor_;
@@ -189,6 +190,14 @@ int Robot::finish() {
   if (fault) {
     summary_.outcome = "fault";
     summary_.exit_code = kExitFault;
+  } else if (relax_requested_) {
+    summary_.outcome = "relaxed by the console (POST /api/relax): torque off where it was";
+    summary_.exit_code = kExitOk;
+  } else if (stop_requested_ && console_stop_ && stop_kind_ == StopKind::kRamp) {
+    summary_.outcome =
+        fmt::format("stopped by the console (POST /api/stop), at rest, {}",
+                    cfg_.loop.on_fault == config::OnFault::kRelax ? "torque off" : "holding");
+    summary_.exit_code = kExitOk;
   } else if (stop_requested_) {
     const bool relax = cfg_.loop.on_fault == config::OnFault::kRelax;
     switch (stop_kind_) {
@@ -211,6 +220,7 @@ int Robot::finish() {
     summary_.outcome = "finished";
     summary_.exit_code = kExitOk;
   }
+  if (opt_.console != nullptr) publish_final();
   return summary_.exit_code;
 }
 

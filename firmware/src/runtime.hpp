@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "console_link.hpp"
 #include "fault_monitor.hpp"
 #include "loop_scheduler.hpp"
 #include "realtime.hpp"
@@ -34,6 +35,7 @@
 #include "snake3/config/config.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/dxl/joint_map.hpp"
+#include "snake3/gait/live_gait.hpp"
 #include "snake3/gait/params.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/gait/trajectory.hpp"
@@ -65,6 +67,12 @@ struct RunOptions {
   // an overload is shown on the physics-backed bus. A joint-range refusal still stands (exit 4),
   // and the last-line range check before every goal is never skipped.
   bool plan_check = true;
+  // The operator console's hand-offs (`snake3 run --http`, docs/console.md), or none. The tick
+  // publishes its state there and takes the console's commands; it never waits for either.
+  ConsoleLink* console = nullptr;
+  // `--wait-for-start`: after torque on, hold the present pose until the console's
+  // POST /api/start, then the approach and the gait.
+  bool wait_for_start = false;
 };
 
 // RunOptions::duration_s when no --duration was given (the configuration's run length).
@@ -114,9 +122,11 @@ class Robot {
   [[nodiscard]] hal::Nanos gait_start() const { return gait_t0_; }
   // Asks the loop to ramp the gait to rest (what SIGINT does).
   void request_stop() { stop_requested_ = true; }
+  // The gait the loop samples (the configured one, with the console's changes).
+  [[nodiscard]] const gait::LiveGait& live_gait() const { return live_; }
 
  private:
-  enum class Phase { kApproach, kGait, kStopping, kDone, kFault };
+  enum class Phase { kWaiting, kApproach, kGait, kStopping, kDone, kFault };
   // How a stop request ended the loop: the ramp to rest (one signal, or a stop by request),
   // during the approach (held where it was), or at once (a second signal during the ramp).
   enum class StopKind { kNone, kRamp, kDuringApproach, kAtOnce };
@@ -131,6 +141,12 @@ class Robot {
   void install_signals();
   void apply_policy(bool fault);
   [[nodiscard]] std::string describe_fault() const;
+  // The console's end of the tick (runtime_console.cpp): its commands at the start, the state
+  // at the end; publish_final() after the policy.
+  void take_console_commands(const TickTiming& timing);
+  void publish_console(const TickTiming& timing, hal::Nanos busy);
+  void publish_final();
+  void start_approach(hal::Nanos at);
 
   hal::SerialPort& port_;
   hal::Clock& clock_;
@@ -142,7 +158,8 @@ class Robot {
   int n_ = 0;
 
   std::unique_ptr<gait::Trajectory> trajectory_;
-  double run_end_s_ = 0;  // gait time at which the run is over (at rest)
+  gait::LiveGait live_{};  // what the tick samples: trajectory_'s gait with the console's changes
+  double run_end_s_ = 0;   // gait time at which the run is over (at rest)
   double stop_ramp_s_ = 1.0;
   std::vector<double> predicted_peak_nm_;
 
@@ -160,7 +177,18 @@ class Robot {
   hal::Nanos approach_t0_{0};
   double approach_s_ = 0;
   hal::Nanos gait_t0_{0};
+  std::int64_t approach_ticks_ = 1;
   double last_t_s_ = 0;
+  // The console: an emergency relax asked for, a stop asked by it (the summary says who), the
+  // answers to its last commands, the rate and lateness over the last whole second.
+  bool relax_requested_ = false;
+  bool console_stop_ = false;
+  std::array<CommandAck, kConsoleQueueSlots> console_acks_{};
+  hal::Nanos console_window_start_{0};
+  std::int64_t console_window_ticks_ = 0;
+  hal::Nanos console_window_late_{0};
+  double console_rate_hz_ = 0;
+  double console_worst_late_us_ = 0;
   std::array<double, kMaxServos> approach_from_rad_{};
   std::array<double, kMaxServos> first_pose_rad_{};
 

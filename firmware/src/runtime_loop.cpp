@@ -59,8 +59,13 @@ StartupStatus Robot::open_telemetry() {
 
 StartupStatus Robot::begin_loop() {
   if (auto st = open_telemetry(); !st) return st;
+  if (opt_.console != nullptr && opt_.telemetry_extra.sample) {
+    // The console shows the backend's columns (the physics body's CoM) with or without a file.
+    extra_columns_ =
+        std::min(opt_.telemetry_extra.columns.size(), static_cast<std::size_t>(kMaxExtraColumns));
+  }
   // The first pose and the approach to it at approach_speed_dps.
-  trajectory_->sample(0.0, sample_);
+  live_.sample(0.0, sample_);
   const double approach_radps = cfg_.loop.approach_speed_dps * kDegToRad;
   double worst = 0;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
@@ -115,22 +120,30 @@ StartupStatus Robot::begin_loop() {
   }
   install_signals();
   sched_.start();
-  approach_t0_ = sched_.t0();
   // The gait starts on the first slot after the approach.
-  const auto approach_ticks =
-      static_cast<std::int64_t>(std::ceil(approach_s_ / seconds(period))) + 1;
-  gait_t0_ = approach_t0_ + approach_ticks * period;
-  next_status_ = approach_t0_ + std::chrono::seconds(1);
-  last_batch_ = approach_t0_;
-  phase_ = Phase::kApproach;
+  approach_ticks_ = static_cast<std::int64_t>(std::ceil(approach_s_ / seconds(period))) + 1;
+  start_approach(sched_.t0());
+  next_status_ = sched_.t0() + std::chrono::seconds(1);
+  last_batch_ = sched_.t0();
+  console_window_start_ = sched_.t0();
+  phase_ = opt_.wait_for_start ? Phase::kWaiting : Phase::kApproach;
   loop_begun_ = true;
+  if (opt_.wait_for_start) {
+    spdlog::info("holding the present pose until the console's POST /api/start");
+  }
   spdlog::info("approach to the first pose: {:.2f} s at {:.0f} deg/s, then the gait at {:.0f} Hz",
                approach_s_, cfg_.loop.approach_speed_dps, cfg_.loop.rate_hz);
   return {};
 }
 
+void Robot::start_approach(hal::Nanos at) {
+  approach_t0_ = at;
+  gait_t0_ = approach_t0_ + approach_ticks_ * sched_.period();
+}
+
 void Robot::sample_goals(const TickTiming& timing) {
-  if (phase_ == Phase::kApproach) {
+  if (phase_ == Phase::kApproach || phase_ == Phase::kWaiting) {
+    // Waiting for the console's start: the approach's first point (the present pose) each tick.
     const double u =
         approach_s_ <= 0
             ? 1.0
@@ -145,7 +158,7 @@ void Robot::sample_goals(const TickTiming& timing) {
     }
     return;
   }
-  trajectory_->sample(std::min(last_t_s_, run_end_s_), sample_);
+  live_.sample(std::min(last_t_s_, run_end_s_), sample_);
   for (int j = 0; j < n_; ++j) {
     const auto k = static_cast<std::size_t>(j);
     goal_rad_[k] = sample_.phi_rad[k];
@@ -252,7 +265,10 @@ void Robot::check_torque(double t_s) {
 bool Robot::tick() {
   if (!loop_begun_ || phase_ == Phase::kDone || phase_ == Phase::kFault) return false;
   const TickTiming tm = sched_.wait_next();
+  // Waiting for the start: the approach begins at this tick until the console says go.
+  if (phase_ == Phase::kWaiting) start_approach(tm.scheduled);
   last_t_s_ = seconds(tm.scheduled - gait_t0_);
+  if (opt_.console != nullptr) take_console_commands(tm);
   if (phase_ == Phase::kApproach && tm.scheduled >= gait_t0_) phase_ = Phase::kGait;
 
   if (opt_.handle_signals) {
@@ -271,7 +287,12 @@ bool Robot::tick() {
   // `send`: this tick commands motion; `last_tick`: the loop ends after it.
   bool send = phase_ != Phase::kDone;
   bool last_tick = phase_ == Phase::kDone;
-  if (stop_requested_ && phase_ == Phase::kApproach) {
+  if (relax_requested_) {
+    // The console's emergency stop: nothing more is sent; finish() switches torque off now.
+    phase_ = Phase::kDone;
+    send = false;
+    last_tick = true;
+  } else if (stop_requested_ && (phase_ == Phase::kApproach || phase_ == Phase::kWaiting)) {
     // Not moving with the gait yet: the approach is slow already; hold where it is.
     if (stop_kind_ == StopKind::kNone) stop_kind_ = StopKind::kDuringApproach;
     phase_ = Phase::kDone;
@@ -280,6 +301,7 @@ bool Robot::tick() {
   } else if (stop_requested_ && phase_ == Phase::kGait) {
     if (last_t_s_ + stop_ramp_s_ < run_end_s_) {
       trajectory_->stop_at(last_t_s_, stop_ramp_s_);
+      live_.stop_at(last_t_s_, stop_ramp_s_);
       run_end_s_ = last_t_s_ + stop_ramp_s_;
     }
     phase_ = Phase::kStopping;
@@ -302,7 +324,7 @@ bool Robot::tick() {
     monitor_.on_deadlines_exceeded(sched_.consecutive_misses(), last_t_s_);
   summary_.bus_us_per_tick_max = std::max(summary_.bus_us_per_tick_max, micros(busy));
 
-  if (telemetry_) {
+  if (telemetry_ || opt_.console != nullptr) {
     row_.t_s = last_t_s_;
     for (int j = 0; j < n_; ++j) {
       row_.goal_rad[static_cast<std::size_t>(j)] = goal_rad_[static_cast<std::size_t>(j)];
@@ -311,6 +333,9 @@ bool Robot::tick() {
     row_.late_us = micros(tm.late);
     if (extra_columns_ > 0)
       opt_.telemetry_extra.sample(std::span(row_.extra.data(), extra_columns_));
+  }
+  if (opt_.console != nullptr) publish_console(tm, busy);
+  if (telemetry_) {
     telemetry_->append(row_);
     if (tm.scheduled - last_batch_ >= kTelemetryBatch) {
       telemetry_->flush_batch();

@@ -87,9 +87,11 @@ StartupStatus Robot::plan_gait() {
     summary_.joints[j].peak_predicted_torque_nm = c.peaks[j].torque_nm;
   }
   trajectory_ = std::make_unique<gait::Trajectory>(rp, gp);
+  live_ = gait::LiveGait(rp, gp);
   run_end_s_ = trajectory_->end_time_s();
   if (cut_s < run_end_s_) {
     trajectory_->stop_at(std::max(0.0, cut_s - stop_ramp_s_), stop_ramp_s_);
+    live_.stop_at(std::max(0.0, cut_s - stop_ramp_s_), stop_ramp_s_);
     run_end_s_ = cut_s;
   }
   spdlog::info(
