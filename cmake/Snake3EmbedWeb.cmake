@@ -1,6 +1,7 @@
-# cmake -DOUT=<file.cpp> -DASSETS="url|kind|file;..." -P Snake3EmbedWeb.cmake (kind: html js css txt)
+# cmake -DOUT=<file.cpp> -DASSETS="url|kind|file,..." -P Snake3EmbedWeb.cmake (kind: html js css txt)
 # Writes the operator console's page and assets as byte arrays (firmware/src/web_assets.hpp), so
 # the firmware serves them without files on the board and the build needs no network.
+string(REPLACE "," ";" ASSETS "${ASSETS}")
 set(body "")
 set(table "")
 set(i 0)

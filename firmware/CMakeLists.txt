@@ -60,7 +60,7 @@ if(SNAKE3_WITH_HTTP)
     list(APPEND web_files ${f})
   endforeach()
   set(web_cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
-  string(REPLACE ";" "\;" assets_arg "${SNAKE3_WEB_ASSETS}")
+  string(REPLACE ";" "," assets_arg "${SNAKE3_WEB_ASSETS}")  # one argument: "," between assets
   add_custom_command(OUTPUT ${web_cpp}
     COMMAND ${CMAKE_COMMAND} -DOUT=${web_cpp} "-DASSETS=${assets_arg}"
             -P ${PROJECT_SOURCE_DIR}/cmake/Snake3EmbedWeb.cmake

@@ -65,6 +65,9 @@ class SpscRing {
   static_assert(N >= 2 && (N & (N - 1)) == 0, "N must be a power of two");
   static_assert(std::is_trivially_copyable_v<T>);
 
+  // `start`: where the counters begin (tests start them just below 2^32 to see them wrap).
+  explicit SpscRing(std::uint32_t start = 0) : head_(start), tail_(start) {}
+
   // False when full (nothing stored).
   bool push(const T& v) {
     const std::uint32_t h = head_.load(std::memory_order_relaxed);

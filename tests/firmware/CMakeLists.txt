@@ -92,3 +92,13 @@ snake3_add_gtest(test_maintenance_sim SOURCES test_maintenance_sim.cpp
 add_test(NAME init_script COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_init_script.sh
   ${PROJECT_SOURCE_DIR}/firmware/deploy/S90snake3)
 set_tests_properties(init_script PROPERTIES LABELS "unit" TIMEOUT 120)
+# The operator console (SNAKE3_WITH_HTTP): its hand-offs, its request rules and API, the server
+# in-process; and `snake3 run --http` driven over HTTP, and the page in headless Chromium.
+snake3_add_gtest(test_console_link SOURCES test_console_link.cpp LIBS Threads::Threads
+  LABELS unit)
+target_include_directories(test_console_link PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+target_link_libraries(test_console_link PRIVATE snake3_gait snake3_dynamixel)
+if(SNAKE3_WITH_HTTP)
+  snake3_add_gtest(test_console_api SOURCES test_console_api.cpp LIBS snake3_app LABELS unit)
+  target_compile_definitions(test_console_api PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
