@@ -28,8 +28,8 @@ endif()
 # (Debian's libcpp-httplib-dev, whose header declares what its shared library libcpp-httplib
 # defines: linked through its pkg-config file; nlohmann-json3-dev, header only). ON when both are
 # found; OFF builds the same snake3 without the console (`--http` then says so, exit 2).
-pkg_check_modules(cpp_httplib QUIET IMPORTED_TARGET cpp-httplib)
-find_package(nlohmann_json 3 QUIET)
+pkg_check_modules(cpp_httplib QUIET IMPORTED_TARGET GLOBAL cpp-httplib)  # GLOBAL: tests/ link it
+find_package(nlohmann_json 3 QUIET GLOBAL)
 if(cpp_httplib_FOUND AND nlohmann_json_FOUND)
   set(SNAKE3_HTTP_FOUND ON)
 else()

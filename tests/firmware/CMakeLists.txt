@@ -101,4 +101,9 @@ target_link_libraries(test_console_link PRIVATE snake3_gait snake3_dynamixel)
 if(SNAKE3_WITH_HTTP)
   snake3_add_gtest(test_console_api SOURCES test_console_api.cpp LIBS snake3_app LABELS unit)
   target_compile_definitions(test_console_api PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  snake3_add_gtest(test_console_run SOURCES test_console_run.cpp
+    LIBS PkgConfig::cpp_httplib nlohmann_json::nlohmann_json LABELS integration TIMEOUT 240)
+  target_compile_definitions(test_console_run PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SNAKE3_BIN="$<TARGET_FILE:snake3>")
+  add_dependencies(test_console_run snake3)
 endif()
