@@ -106,4 +106,13 @@ if(SNAKE3_WITH_HTTP)
   target_compile_definitions(test_console_run PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SNAKE3_BIN="$<TARGET_FILE:snake3>")
   add_dependencies(test_console_run snake3)
+  # The tick's cost with 5 clients streaming against none (docs/console.md).
+  snake3_add_benchmark(bench_console SOURCES bench_console.cpp LIBS snake3_app snake3_sim_bus)
+  if(TARGET bench_console)
+    target_include_directories(bench_console PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+    target_compile_definitions(bench_console PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
+    target_link_libraries(bench_console PRIVATE snake3_hal_linux)
+    add_dependencies(bench_console dxl-sim)
+  endif()
 endif()
