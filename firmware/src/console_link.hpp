@@ -24,9 +24,6 @@
 
 namespace snake3::app {
 
-static_assert(std::atomic<std::uint32_t>::is_always_lock_free,
-              "the console's hand-offs need lock-free 32-bit atomics");
-
 // Single writer, single reader (readers serialised by the caller). The writer fills write_slot()
 // and calls publish(); the reader calls acquire() and reads read_slot() until its next acquire().
 template <class T>

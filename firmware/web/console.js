@@ -38,7 +38,7 @@
     cols = { goal: [], pos: [], load: [] };
     for (let j = 0; j < n; j++) { cols.goal.push([]); cols.pos.push([]); cols.load.push([]); }
     const base = (title) => ({
-      width: width(), height: 220, legend: { show: true, live: false },
+      width: width(), height: 180, legend: { show: true, live: false },
       scales: { x: { time: false } }, axes: [{ label: "t (s)" }, { label: title }],
       cursor: { show: false },
     });
@@ -54,8 +54,8 @@
     ls.push({ label: "−limit", stroke: "#c0262d", dash: [8, 4], width: 2 });
     loadPlot = new uPlot(Object.assign(base("N·m"), { series: ls }), loadData(), $("load"));
     window.addEventListener("resize", () => {
-      posPlot.setSize({ width: width(), height: 220 });
-      loadPlot.setSize({ width: width(), height: 220 });
+      posPlot.setSize({ width: width(), height: 180 });
+      loadPlot.setSize({ width: width(), height: 180 });
     });
   }
   function posData() {

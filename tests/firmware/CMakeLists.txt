@@ -106,6 +106,16 @@ if(SNAKE3_WITH_HTTP)
   target_compile_definitions(test_console_run PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SNAKE3_BIN="$<TARGET_FILE:snake3>")
   add_dependencies(test_console_run snake3)
+  # The page in headless Chromium against a running sim (skipped, exit 77, without Chromium);
+  # host only: it drives the host's browser.
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND AND NOT CMAKE_CROSSCOMPILING)
+    add_test(NAME console_browser
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_console_browser.py
+              --snake3 $<TARGET_FILE:snake3> --config ${PROJECT_SOURCE_DIR}/configs/fum-snake3.yaml)
+    set_tests_properties(console_browser PROPERTIES LABELS "integration;host-only" TIMEOUT 180
+      SKIP_RETURN_CODE 77)
+  endif()
   # The tick's cost with 5 clients streaming against none (docs/console.md).
   snake3_add_benchmark(bench_console SOURCES bench_console.cpp LIBS snake3_app snake3_sim_bus)
   if(TARGET bench_console)

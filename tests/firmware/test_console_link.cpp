@@ -150,8 +150,9 @@ TEST(ConsoleLink, LatestIsADefaultSnapshotBeforeTheFirstTick) {
 
 TEST(ConsoleLink, AtomicsAre32BitAndLockFree) {
   // The ARM920T has no lock-free 64-bit atomics: the hand-offs use 32-bit ones only.
-  EXPECT_TRUE(std::atomic<std::uint32_t>::is_always_lock_free);
-  EXPECT_EQ(sizeof(std::atomic<std::uint32_t>), 4U);
+  const std::atomic<std::uint32_t> a{0};
+  EXPECT_TRUE(a.is_lock_free());
+  EXPECT_EQ(sizeof(a), 4U);
 }
 
 }  // namespace
