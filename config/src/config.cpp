@@ -724,14 +724,17 @@ HttpConfig read_http(const Ctx& ctx, const YAML::Node& root, const LoopConfig& l
         std::all_of(h.token.begin(), h.token.end(), [](char ch) { return ch > ' ' && ch < 127; });
     require(r, "token", plain, "must be printable ASCII without spaces");
   }
+  if (!r.has("stream_hz")) {
+    // The default, never faster than the loop it is decimated from.
+    h.stream_hz = std::min(h.stream_hz, loop.rate_hz);
+    return h;
+  }
   h.stream_hz = r.number("stream_hz", h.stream_hz);
   require(r, "stream_hz", h.stream_hz > 0.0 && h.stream_hz <= 100.0,
           "must be in (0, 100] Hz, got " + fmt_num(h.stream_hz));
   require(r, "stream_hz", h.stream_hz <= loop.rate_hz,
           "must be <= loop.rate_hz (" + fmt_num(loop.rate_hz) +
-              " Hz: the stream is decimated "
-              "from the loop), got " +
-              fmt_num(h.stream_hz));
+              " Hz: the stream is decimated from the loop), got " + fmt_num(h.stream_hz));
   return h;
 }
 

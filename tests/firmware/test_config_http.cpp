@@ -36,6 +36,11 @@ TEST(ConfigHttp, OffByDefaultWithTheDefaultRate) {
   EXPECT_FALSE(r->http.listen.has_value());
   EXPECT_TRUE(r->http.token.empty());
   EXPECT_DOUBLE_EQ(r->http.stream_hz, 25.0);
+  // The default rate is never faster than the loop.
+  const std::vector<std::string> slow{"loop.rate_hz=10"};
+  const auto lowrate = parse_config(kBase, "test.yaml", slow);
+  ASSERT_TRUE(lowrate.has_value()) << lowrate.error().describe();
+  EXPECT_DOUBLE_EQ(lowrate->http.stream_hz, 10.0);
   // Off by default is not a "defaulted section" to warn about.
   for (const auto& s : r->defaulted_sections) EXPECT_NE(s, "http");
 }
