@@ -16,6 +16,8 @@ packages=(
   libmujoco-dev libqhull-dev   # optional: sim.backend physics; MuJoCo's CMake package needs qhull
   clang-14 libfuzzer-14-dev libclang-rt-14-dev   # the status-parser fuzzer
   clang-format clang-tidy
+  libcpp-httplib-dev nlohmann-json3-dev   # snake3 run --http: the operator console
+  chromium python3   # the console's browser test (headless, over the DevTools protocol)
 )
 
 exec "$(dirname "$0")/apt-install.sh" install-deps "${packages[@]}"
