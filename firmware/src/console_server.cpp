@@ -25,7 +25,7 @@ using namespace std::chrono_literals;
 
 // Threads of the server: small stacks (mlockall(MCL_FUTURE) of the loop locks every new thread's
 // whole stack in RAM; the Mini2440 has 64 MB) and normal priority whatever the creator's.
-constexpr std::size_t kStackBytes = 256 * 1024;
+constexpr std::size_t kStackBytes = 512 * 1024;  // the planner (Eigen) runs on a worker
 constexpr std::size_t kWorkers = 16;
 
 bool spawn(pthread_t& th, void* (*fn)(void*), void* arg) {

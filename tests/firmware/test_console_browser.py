@@ -3,8 +3,9 @@
 
 Starts `snake3 run --sim --realtime --http 127.0.0.1:0`, loads the page in headless Chromium
 (Debian's `chromium`) driven over the DevTools protocol (a minimal websocket client on the
-standard library), sees the plots update (telemetry samples received and drawn, uPlot canvases
-present), presses Stop, and sees the state become `holding`; snake3 then exits 0.
+standard library), in three tabs at once (`--pages`, three browsers' worth of streams), sees the
+plots update in every one (telemetry samples received and drawn, uPlot canvases present),
+presses Stop in the first, and sees the state become `holding` in all; snake3 then exits 0.
 
 Exit 0 passed, 1 failed, 77 skipped (no Chromium). `--screenshot FILE` also saves a PNG of the
 page while the gait runs (how docs/console.png is made). Timeouts are generous; nothing here
@@ -149,6 +150,7 @@ def main():
     ap.add_argument("--screenshot", help="save a PNG of the running page here")
     ap.add_argument("--set", action="append", default=[], help="passed to snake3 run --set")
     ap.add_argument("--window", default="1280,1000", help="the browser's window size W,H")
+    ap.add_argument("--pages", type=int, default=3, help="tabs with the page open at once")
     args = ap.parse_args()
 
     chromium = find_chromium()
@@ -193,28 +195,40 @@ def main():
         if devtools_port is None:
             fail("chromium gave no DevTools port")
 
-        def page_target():
+        def page_targets():
             with urllib.request.urlopen(f"http://127.0.0.1:{devtools_port}/json/list") as r:
-                for t in json.load(r):
-                    if t.get("type") == "page":
-                        return t["webSocketDebuggerUrl"]
-            return None
+                return [t["webSocketDebuggerUrl"] for t in json.load(r) if t.get("type") == "page"]
 
-        dt = DevTools(wait_for("a page target", page_target, 30))
+        url = f"http://127.0.0.1:{port}/#token={token}"
+        first_page = wait_for("a page target", page_targets, 30)[0]
+        with urllib.request.urlopen(f"http://127.0.0.1:{devtools_port}/json/version") as r:
+            browser_ws = json.load(r)["webSocketDebuggerUrl"]
+        root = DevTools(browser_ws)
+        for _ in range(args.pages - 1):
+            root.call("Target.createTarget", url=url)
+        dt = DevTools(first_page)
         dt.call("Page.enable")
-        dt.call("Page.navigate", url=f"http://127.0.0.1:{port}/#token={token}")
+        dt.call("Page.navigate", url=url)
+        pages = [dt]
+        for ws in wait_for(f"{args.pages} page targets",
+                           lambda: (lambda t: t if len(t) >= args.pages else None)(page_targets()),
+                           30):
+            if ws != first_page:
+                pages.append(DevTools(ws))
 
-        # The plots update: samples arrive over the stream and are drawn into uPlot's canvases.
-        def stats():
-            return dt.eval("window.snake3 ? JSON.stringify(window.snake3) : null")
+        # The plots update in every tab: samples arrive over the stream and are drawn.
+        def stats(p):
+            v = p.eval("window.snake3 ? JSON.stringify(window.snake3) : null")
+            return json.loads(v) if v else None
 
-        first = json.loads(wait_for("the page's first samples", stats, 30))
-        wait_for("telemetry samples drawn",
-                 lambda: (lambda s: s["samples"] > first["samples"] + 25 and s["draws"] > 10)(
-                     json.loads(stats())), 30)
-        canvases = dt.eval("document.querySelectorAll('#pos canvas, #load canvas').length")
-        if not canvases or canvases < 2:
-            fail(f"the plots have no canvas ({canvases})")
+        firsts = [wait_for("the page's first samples", lambda p=p: stats(p), 30) for p in pages]
+        for i, p in enumerate(pages):
+            wait_for(f"telemetry samples drawn in tab {i + 1}",
+                     lambda p=p, f=firsts[i]: (lambda s: s["samples"] > f["samples"] + 25 and
+                                               s["draws"] > 10)(stats(p)), 30)
+            canvases = p.eval("document.querySelectorAll('#pos canvas, #load canvas').length")
+            if not canvases or canvases < 2:
+                fail(f"the plots of tab {i + 1} have no canvas ({canvases})")
         wait_for("state gait on the page",
                  lambda: dt.eval("document.getElementById('state').dataset.state") == "gait", 30)
         if args.screenshot:
@@ -231,10 +245,14 @@ def main():
             lambda: (lambda s: s if s == "holding" else None)(
                 dt.eval("document.getElementById('state').dataset.state")), 40)
         print("page state: " + state)
+        for i, p in enumerate(pages[1:], start=2):
+            wait_for(f"state holding in tab {i}",
+                     lambda p=p: p.eval("document.getElementById('state').dataset.state") ==
+                     "holding", 20)
         rc = snake3.wait(timeout=60)
         if rc != 0:
             fail(f"snake3 exited {rc}: " + open(err_path).read()[-2000:])
-        print("PASS: plots updated, stop pressed, state holding, snake3 exit 0")
+        print(f"PASS: plots updated in {len(pages)} tabs, stop pressed, state holding, exit 0")
         return 0
     finally:
         for p in (browser, snake3):
