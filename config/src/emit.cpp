@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <sstream>
+#include <string>
 #include <string_view>
 
 namespace snake3::config {
@@ -168,6 +169,14 @@ std::string to_yaml(const Config& c, const EmitComments& comments) {
     w.bound("wave_speed", b.wave_speed_mps);
     o << YAML::EndMap;
   }
+  w.end();
+
+  w.begin("http");
+  if (c.http.listen) {
+    w.text("listen", c.http.listen->address + ":" + std::to_string(c.http.listen->port));
+  }
+  if (!c.http.token.empty()) w.text("token", c.http.token);
+  w.number("stream_hz", c.http.stream_hz);
   w.end();
 
   o << YAML::EndMap;

@@ -13,6 +13,7 @@ foreach(t test_loop_scheduler test_fault_monitor test_telemetry)
 endforeach()
 snake3_add_gtest(test_config SOURCES test_config.cpp LIBS snake3_config LABELS unit)
 snake3_add_gtest(test_config_gait SOURCES test_config_gait.cpp LIBS snake3_config LABELS unit)
+snake3_add_gtest(test_config_http SOURCES test_config_http.cpp LIBS snake3_config LABELS unit)
 foreach(t test_config test_config_gait)
   target_compile_definitions(${t} PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
@@ -91,3 +92,37 @@ snake3_add_gtest(test_maintenance_sim SOURCES test_maintenance_sim.cpp
 add_test(NAME init_script COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_init_script.sh
   ${PROJECT_SOURCE_DIR}/firmware/deploy/S90snake3)
 set_tests_properties(init_script PROPERTIES LABELS "unit" TIMEOUT 120)
+# The operator console (SNAKE3_WITH_HTTP): its hand-offs, its request rules and API, the server
+# in-process; and `snake3 run --http` driven over HTTP, and the page in headless Chromium.
+snake3_add_gtest(test_console_link SOURCES test_console_link.cpp LIBS Threads::Threads
+  LABELS unit)
+target_include_directories(test_console_link PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+target_link_libraries(test_console_link PRIVATE snake3_gait snake3_dynamixel)
+if(SNAKE3_WITH_HTTP)
+  snake3_add_gtest(test_console_api SOURCES test_console_api.cpp LIBS snake3_app LABELS unit)
+  target_compile_definitions(test_console_api PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  snake3_add_gtest(test_console_run SOURCES test_console_run.cpp
+    LIBS PkgConfig::cpp_httplib nlohmann_json::nlohmann_json LABELS integration TIMEOUT 240)
+  target_compile_definitions(test_console_run PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SNAKE3_BIN="$<TARGET_FILE:snake3>")
+  add_dependencies(test_console_run snake3)
+  # The page in headless Chromium against a running sim (skipped, exit 77, without Chromium);
+  # host only: it drives the host's browser.
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND AND NOT CMAKE_CROSSCOMPILING)
+    add_test(NAME console_browser
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_console_browser.py
+              --snake3 $<TARGET_FILE:snake3> --config ${PROJECT_SOURCE_DIR}/configs/fum-snake3.yaml)
+    set_tests_properties(console_browser PROPERTIES LABELS "integration;host-only" TIMEOUT 180
+      SKIP_RETURN_CODE 77)
+  endif()
+  # The tick's cost with 5 clients streaming against none (docs/console.md).
+  snake3_add_benchmark(bench_console SOURCES bench_console.cpp LIBS snake3_app snake3_sim_bus)
+  if(TARGET bench_console)
+    target_include_directories(bench_console PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+    target_compile_definitions(bench_console PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
+    target_link_libraries(bench_console PRIVATE snake3_hal_linux)
+    add_dependencies(bench_console dxl-sim)
+  endif()
+endif()

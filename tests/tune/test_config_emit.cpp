@@ -73,6 +73,13 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.tune.bounds.alpha_rad, b.tune.bounds.alpha_rad);
   EXPECT_EQ(a.tune.bounds.kn, b.tune.bounds.kn);
   EXPECT_EQ(a.tune.bounds.wave_speed_mps, b.tune.bounds.wave_speed_mps);
+  EXPECT_EQ(a.http.listen.has_value(), b.http.listen.has_value());
+  if (a.http.listen && b.http.listen) {
+    EXPECT_EQ(a.http.listen->address, b.http.listen->address);
+    EXPECT_EQ(a.http.listen->port, b.http.listen->port);
+  }
+  EXPECT_EQ(a.http.token, b.http.token);
+  EXPECT_EQ(a.http.stream_hz, b.http.stream_hz);
 }
 
 Config reload(const Config& c, const EmitComments& comments = {}) {
@@ -102,7 +109,8 @@ TEST(ConfigEmit, EveryOptionalValueRoundTrips) {
           "limits.check_stability=false", "servos.2.offset=-7", "servos.3.direction=-1",
           "bus.direction_pin=17", "bus.echo=true", "loop.on_fault=relax",
           "loop.feedback=round-robin", "sim.backend=physics", "sim.seed=42", "tune.duration=7.5",
-          "tune.settle=0.5", "tune.bounds.alpha=[0.2, 0.9]", "tune.bounds.wave_speed=[0.02, 0.7]"});
+          "tune.settle=0.5", "tune.bounds.alpha=[0.2, 0.9]", "tune.bounds.wave_speed=[0.02, 0.7]",
+          "http.listen=0.0.0.0:8080", "http.token=abcdefghijklmnop0123", "http.stream_hz=10"});
   ASSERT_TRUE(c) << c.error().describe();
   const Config back = reload(*c);
   expect_same(*c, back);
@@ -110,6 +118,8 @@ TEST(ConfigEmit, EveryOptionalValueRoundTrips) {
   EXPECT_EQ(back.tune.bounds.alpha_rad->second, 0.9);
   EXPECT_FALSE(back.tune.bounds.kn.has_value());
   EXPECT_EQ(back.bus.direction_pin_gpio, 17);
+  ASSERT_TRUE(back.http.listen.has_value());
+  EXPECT_EQ(back.http.listen->port, 8080);
 }
 
 TEST(ConfigEmit, CommentsAreWrittenAndIgnoredOnLoad) {
