@@ -113,7 +113,7 @@ struct Options {
   std::optional<std::uint32_t> master_baud;
   bool echo = false, wire_timing = false;
   std::optional<std::uint64_t> seed;
-  std::optional<double> drop, corrupt;
+  std::optional<double> drop, corrupt, corrupt_replies;
   std::optional<long long> delay_us;
   std::vector<sim::TimedFault> silent, stuck, torque_off, brownout;
   std::vector<sim::AlarmFault> alarms;
@@ -214,6 +214,11 @@ std::optional<int> parse_args(int argc, char** argv, Options& o) {
   app.add_option_function<std::string>(
          "--corrupt", [&o](const std::string& v) { o.corrupt = *to_double(v); },
          "flip a bit of a reply byte with probability P")
+      ->type_name("P")
+      ->check(number_in(0.0, 1.0, "a probability 0..1"));
+  app.add_option_function<std::string>(
+         "--corrupt-replies", [&o](const std::string& v) { o.corrupt_replies = *to_double(v); },
+         "flip one bit of a reply (one byte of it) with probability P per reply")
       ->type_name("P")
       ->check(number_in(0.0, 1.0, "a probability 0..1"));
   app.add_option_function<std::string>(
@@ -347,6 +352,7 @@ int main(int argc, char** argv) {
   if (opt.seed) cfg.seed = *opt.seed;
   if (opt.drop) cfg.faults.drop_probability = *opt.drop;
   if (opt.corrupt) cfg.faults.corrupt_probability = *opt.corrupt;
+  if (opt.corrupt_replies) cfg.faults.corrupt_reply_probability = *opt.corrupt_replies;
   if (opt.delay_us) cfg.faults.reply_delay = std::chrono::microseconds(*opt.delay_us);
   cfg.faults.silent.insert(cfg.faults.silent.end(), opt.silent.begin(), opt.silent.end());
   cfg.faults.stuck.insert(cfg.faults.stuck.end(), opt.stuck.begin(), opt.stuck.end());

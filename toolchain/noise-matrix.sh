@@ -29,7 +29,11 @@ for seed in ${seeds}; do
   row="seed ${seed}:"
   for fault in drop corrupt; do
     out="${work}/sim-${seed}-${fault}.out"
-    "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing --seed "${seed}" "--${fault}" 0.01 \
+    # --drop 0.01: 1 % of the replies lost; --corrupt-replies 0.01: 1 % of the replies with a bit
+    # flipped (dxl-sim's --corrupt is per byte: 0.01 would garble about 11 % of the replies).
+    flag="--drop"
+    [[ "${fault}" == corrupt ]] && flag="--corrupt-replies"
+    "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing --seed "${seed}" "${flag}" 0.01 \
       >"${out}" 2>"${work}/sim.err" &
     sim_pid=$!
     pty=""

@@ -106,8 +106,7 @@ struct Failure {
 // The schema's keys, per section, for unknown-key checks and "did you mean".
 const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
   static const std::map<std::string, std::vector<std::string>, std::less<>> s{
-      {"",
-       {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim", "tune", "http"}},
+      {"", {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim", "tune", "http"}},
       {"robot",
        {"name", "links", "link_length", "link_mass", "com_offset", "inertia", "width", "height",
         "joint_axis_height", "link_end"}},
@@ -733,6 +732,8 @@ TuneConfig read_tune(const Ctx& ctx, const YAML::Node& root) {
   t.bounds.kn = read_bound(b, "kn");
   t.bounds.wave_speed_mps = read_bound(b, "wave_speed");
   return t;
+}
+
 // The console (off by default): no section, or `listen: null`, means no server. The token, when
 // given, must be long enough to guess no faster than the random one and safe in a header.
 HttpConfig read_http(const Ctx& ctx, const YAML::Node& root, const LoopConfig& loop) {

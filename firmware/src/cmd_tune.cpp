@@ -1,6 +1,7 @@
 // snake3 tune: the search for the fastest (or cheapest) feasible gait on the physics body
 // (docs/tuner.md). The command line, the progress line, the summary table, TUNED.yaml, the CSV
-// and the plot; the evaluation and the search are tune.cpp's.
+// and the plot; the evaluation and the search are tune.cpp's, the table and the CSV
+// tune_report.cpp's.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -25,6 +26,7 @@
 #include "physics_run.hpp"
 #include "snake3/config/emit.hpp"
 #include "tune.hpp"
+#include "tune_report.hpp"
 #if SNAKE3_WITH_PLOT
 #include "plot/chart.hpp"
 #include "plot_tune.hpp"
@@ -35,7 +37,6 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr int kDefaultEvals = 200;
-constexpr std::size_t kTableRows = 5;
 
 constexpr const char* kSynopsis =
     "--config FILE [--set k=v ...] [--objective speed|cost-of-transport] [--evals N | --budget-s "
@@ -69,105 +70,6 @@ bool writable(const std::string& path, const char* flag) {
     return false;
   }
   return true;
-}
-
-std::string duration_text(double s) {
-  const auto t = static_cast<long long>(std::max(0.0, s) + 0.5);
-  return t >= 60 ? fmt::format("{}m{:02d}s", t / 60, static_cast<int>(t % 60))
-                 : fmt::format("{}s", t);
-}
-
-double max_of(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
-}
-
-std::string figure_of_merit(const TuneEvaluation& e, TuneObjective o) {
-  return o == TuneObjective::kSpeed ? fmt::format("{:.1f} mm/s", e.speed_mps * 1e3)
-                                    : fmt::format("cost of transport {:.3f}", e.cost_of_transport);
-}
-
-void write_csv(const TuneResult& r, std::FILE* f, int joints) {
-  std::string head =
-      "eval,island,phase,alpha_rad,kn,wave_speed_mps,period_s,planner_ok,ran,run_exit,feasible,"
-      "binding,constraint,objective,speed_mps,cost_of_transport,travel_m,peak_load_max_nm,"
-      "peak_predicted_max_nm";
-  for (int j = 1; j <= joints; ++j) head += fmt::format(",load{}_nm", j);
-  for (int j = 1; j <= joints; ++j) head += fmt::format(",predicted{}_nm", j);
-  head +=
-      ",angle_margin_deg,speed_margin_dps,torque_margin_nm,load_margin_nm,stability_margin_m,"
-      "note\n";
-  std::fputs(head.c_str(), f);
-  for (const auto& e : r.evaluations) {
-    std::string row = fmt::format(
-        "{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{},{},{:.6g},{:.9g},{:.9g},{:.6g},{:.9g},"
-        "{:.6g},{:.6g}",
-        e.index, e.island, e.local ? "local" : "global", e.x[0], e.x[1], e.x[2], e.period_s,
-        e.planner_ok ? 1 : 0, e.ran ? 1 : 0, e.run_exit, e.feasible ? 1 : 0, csv_name(e.binding),
-        e.constraint, e.objective, e.speed_mps, e.cost_of_transport, e.travel_m,
-        max_of(e.peak_load_nm), max_of(e.peak_predicted_nm));
-    for (int j = 0; j < joints; ++j) {
-      const auto k = static_cast<std::size_t>(j);
-      row += k < e.peak_load_nm.size() ? fmt::format(",{:.6g}", e.peak_load_nm[k]) : ",";
-    }
-    for (int j = 0; j < joints; ++j) {
-      const auto k = static_cast<std::size_t>(j);
-      row += k < e.peak_predicted_nm.size() ? fmt::format(",{:.6g}", e.peak_predicted_nm[k]) : ",";
-    }
-    std::string note = e.note;
-    std::replace(note.begin(), note.end(), '"', '\'');
-    row += fmt::format(",{:.6g},{:.6g},{:.6g},{},{:.6g},\"{}\"\n", e.angle_margin_deg,
-                       e.speed_margin_dps, e.torque_margin_nm,
-                       e.ran ? fmt::format("{:.6g}", e.load_margin_nm) : std::string(),
-                       e.stability_margin_m, note);
-    std::fputs(row.c_str(), f);
-  }
-}
-
-// The top of the feasible candidates, best first (ties: the earlier evaluation).
-std::vector<std::size_t> ranking(const TuneResult& r) {
-  std::vector<std::size_t> idx;
-  for (std::size_t i = 0; i < r.evaluations.size(); ++i) {
-    if (r.evaluations[i].feasible) idx.push_back(i);
-  }
-  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
-    return r.evaluations[a].objective < r.evaluations[b].objective;
-  });
-  return idx;
-}
-
-std::string table(const TuneResult& r, const config::Config& cfg) {
-  const auto idx = ranking(r);
-  const int joints = cfg.robot.links - 1;
-  std::string s = fmt::format(
-      "rank  alpha rad   K_n   wave m/s  period s  speed mm/s   CoT   peak measured load per "
-      "joint (N·m){}  | margins: range deg  speed deg/s  torque N·m  load N·m  stability mm\n",
-      std::string(static_cast<std::size_t>(std::max(0, joints * 6 - 32)), ' '));
-  // Distinct gaits: COBYLA's last steps differ in the fifth digit; one row for them.
-  std::vector<const TuneEvaluation*> shown;
-  for (std::size_t i : idx) {
-    const auto& e = r.evaluations[i];
-    const bool seen = std::any_of(shown.begin(), shown.end(), [&](const TuneEvaluation* o) {
-      for (int k = 0; k < kTuneParams; ++k) {
-        const auto p = static_cast<std::size_t>(k);
-        if (std::fabs(o->x[p] - e.x[p]) > 1e-3 * std::fabs(o->x[p])) return false;
-      }
-      return true;
-    });
-    if (!seen) shown.push_back(&e);
-    if (shown.size() == kTableRows) break;
-  }
-  for (std::size_t k = 0; k < shown.size(); ++k) {
-    const auto& e = *shown[k];
-    std::string loads;
-    for (double v : e.peak_load_nm) loads += fmt::format(" {:5.3f}", v);
-    s += fmt::format(
-        "{:4}  {:9.4f} {:6.3f} {:9.4f} {:9.3f} {:11.1f} {:6.3f} {}  | {:18.1f} {:12.1f} {:11.3f} "
-        "{:9.3f} {:13.1f}\n",
-        k + 1, e.x[0], e.x[1], e.x[2], e.period_s, e.speed_mps * 1e3, e.cost_of_transport, loads,
-        e.angle_margin_deg, e.speed_margin_dps, e.torque_margin_nm, e.load_margin_nm,
-        e.stability_margin_m * 1e3);
-  }
-  return s;
 }
 
 std::string command_line(const TuneFlags& f, int jobs) {

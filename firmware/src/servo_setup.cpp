@@ -25,8 +25,8 @@ constexpr std::uint8_t kAlarmShutdownBits = 0x24;
 constexpr std::uint8_t kStatusReturnLevel = 1;
 constexpr std::size_t kMaxChain = 32;
 
-// A write of the same value to the same address: the bus retries it on any lost or garbled reply, with
-// its quiet waits, within bus.retries.
+// A write of the same value to the same address: the bus retries it on any lost or garbled reply,
+// with its quiet waits, within bus.retries.
 dxl::BusResult write_idempotent(dxl::Bus& bus, std::uint8_t id, std::uint8_t address,
                                 std::span<const std::uint8_t> data) {
   return bus.write(id, address, data, dxl::Retry::kIdempotent);

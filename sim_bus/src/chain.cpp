@@ -229,6 +229,13 @@ void Chain::schedule_reply(const Reply& r, hal::Nanos t_end) {
     return;
   }
   bool corrupted = false;
+  if (faults_.corrupt_reply_probability > 0.0 &&
+      rng_.uniform() < faults_.corrupt_reply_probability) {
+    const std::size_t k = static_cast<std::size_t>(rng_.next() % sb.size);
+    sb.bytes[k] = static_cast<std::uint8_t>(sb.bytes[k] ^ (1U << (rng_.next() % 8U)));
+    ++stats_.corrupted_bytes;
+    corrupted = true;
+  }
   if (faults_.corrupt_probability > 0.0) {
     for (std::size_t k = 0; k < sb.size; ++k) {
       if (rng_.uniform() < faults_.corrupt_probability) {

@@ -174,11 +174,15 @@ ChainConfig parse(const YAML::Node& root, const std::string& origin) {
   if (c.servos.empty()) fail_at(origin, root, "ids/servos", "the chain has no servo");
   if (const auto f = root["faults"]) {
     check_keys(origin, f, "faults",
-               {"drop", "corrupt", "delay_us", "silent", "stuck", "alarm", "torque_off", "brownout",
-                "vanish_at"});
+               {"drop", "corrupt", "corrupt_replies", "delay_us", "silent", "stuck", "alarm",
+                "torque_off", "brownout", "vanish_at"});
     if (f["drop"]) c.faults.drop_probability = probability(origin, f["drop"], "faults.drop");
     if (f["corrupt"]) {
       c.faults.corrupt_probability = probability(origin, f["corrupt"], "faults.corrupt");
+    }
+    if (f["corrupt_replies"]) {
+      c.faults.corrupt_reply_probability =
+          probability(origin, f["corrupt_replies"], "faults.corrupt_replies");
     }
     if (f["delay_us"]) {
       const auto us = as<std::int64_t>(origin, f["delay_us"], "faults.delay_us");

@@ -180,6 +180,10 @@ def main():
         browser = subprocess.Popen(
             [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
              "--no-default-browser-check", "--disable-extensions", "--remote-debugging-port=0",
+             # Each tab stands for a browser of its own: none is throttled as a background tab
+             # (requestAnimationFrame paused), as it would not be on three laptops.
+             "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
+             "--disable-backgrounding-occluded-windows",
              "--user-data-dir=" + os.path.join(work, "profile"), "--window-size=" + args.window,
              "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -205,7 +209,7 @@ def main():
             browser_ws = json.load(r)["webSocketDebuggerUrl"]
         root = DevTools(browser_ws)
         for _ in range(args.pages - 1):
-            root.call("Target.createTarget", url=url)
+            root.call("Target.createTarget", url=url, newWindow=True)
         dt = DevTools(first_page)
         dt.call("Page.enable")
         dt.call("Page.navigate", url=url)

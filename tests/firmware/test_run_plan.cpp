@@ -4,8 +4,8 @@
 // run of 10^6 s plans like one of 20 s.
 #include <gtest/gtest.h>
 
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "sim_fixture.hpp"
@@ -85,8 +85,8 @@ TEST(RunPlan, RefusalsComeBeforeTheBus) {
 TEST(RunPlan, LongRunsPlanInBoundedWork) {
   // Two ramps of kSamplesPerRamp and at most kMaxSettlePeriods + 1 wave periods at the check
   // rate (the FUM gait's period is 1 s; 200 Hz is the finest it needs).
-  const std::int64_t bound = 2 * gait::kSamplesPerRamp + 2 * 200 * 2 +
-                             (gait::kMaxSettlePeriods + 1) * 200 * 2;
+  const std::int64_t bound =
+      2 * gait::kSamplesPerRamp + 2 * 200 * 2 + (gait::kMaxSettlePeriods + 1) * 200 * 2;
   std::int64_t first = 0;
   for (double d : {20.0, 3600.0, 1e6}) {
     sim::VirtualBus vb(chain_1_to_8());

@@ -173,6 +173,35 @@ TEST_F(BusOnChain, AReplyLateByAFewDeadlinesIsTakenByARetry) {
   EXPECT_GT(bus_->stats().late, 0U);
 }
 
+// --corrupt-replies: a reply is hit with probability P, with exactly one bit flipped, so the
+// rate of failed reads is P (not about 8·P as with a per-byte rate on an 8-byte reply).
+TEST_F(BusOnChain, CorruptRepliesHitsThatShareOfRepliesWithOneBitEach) {
+  auto cfg = ChainConfig::with_ids({1});
+  cfg.seed = 11;
+  cfg.faults.corrupt_reply_probability = 0.05;
+  cfg.servos[0].registers = {{reg::kPresentPosition, 0x1A5}, {reg::kReturnDelayTime, 0}};
+  dxl::BusOptions o;
+  o.retries = 0;
+  start(cfg, o);
+  constexpr int kReads = 4000;
+  int failed = 0;
+  for (int i = 0; i < kReads; ++i) {
+    std::array<std::uint8_t, 2> v{};
+    auto r = read(1, 36, v);
+    if (r) {
+      ASSERT_EQ(v[0] | v[1] << 8, 0x1A5) << "corrupted data returned as good at read " << i;
+    } else {
+      ++failed;
+    }
+    sim_->clock().sleep_until(sim_->clock().now() + 1ms);
+  }
+  const auto hit = sim_->chain().stats().corrupted_bytes;
+  EXPECT_EQ(static_cast<int>(hit), failed);  // one byte a corrupted reply, each one noticed
+  // 5 % of 4000 = 200, binomial sd about 14: within 4 sd.
+  EXPECT_GT(failed, 200 - 56);
+  EXPECT_LT(failed, 200 + 56);
+}
+
 TEST_F(BusOnChain, CorruptedBytesAreNeverGoodData) {
   auto cfg = ChainConfig::with_ids({1});
   cfg.seed = 5;

@@ -32,6 +32,7 @@ servos:
 faults:
   drop: 0.01
   corrupt: 0.001
+  corrupt_replies: 0.02
   delay_us: 150
   silent: [{id: 3, at: 2.5}]
   stuck: [{id: 1, at: 1}]
@@ -46,6 +47,7 @@ faults:
   EXPECT_FALSE(c->wire_timing);
   ASSERT_EQ(c->servos.size(), 4U);
   EXPECT_EQ(c->faults.reply_delay, 150us);
+  EXPECT_EQ(c->faults.corrupt_reply_probability, 0.02);
   ASSERT_EQ(c->faults.silent.size(), 1U);
   EXPECT_EQ(c->faults.silent[0].at, 2500ms);
   ASSERT_EQ(c->faults.alarms.size(), 1U);

@@ -246,9 +246,10 @@ TEST(DxlSim, HelpListsEveryFlagAndExits0) {
   const auto r = snake3::test::run_program(DXL_SIM_PATH, {"--help"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   for (const char* flag :
-       {"--ids", "--baud", "--master-baud", "--config", "--physics", "--link", "--echo",
-        "--wire-timing", "--log", "--seed", "--drop", "--corrupt", "--delay-us", "--silent",
-        "--stuck", "--alarm", "--vanish-at", "--torque-off-at", "--brownout-at"}) {
+       {"--ids",   "--baud",    "--master-baud",     "--config",        "--physics",
+        "--link",  "--echo",    "--wire-timing",     "--log",           "--seed",
+        "--drop",  "--corrupt", "--corrupt-replies", "--delay-us",      "--silent",
+        "--stuck", "--alarm",   "--vanish-at",       "--torque-off-at", "--brownout-at"}) {
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing from\n" << r.out;
   }
 }

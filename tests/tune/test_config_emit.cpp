@@ -100,17 +100,30 @@ TEST(ConfigEmit, ShippedConfigurationsRoundTrip) {
 
 TEST(ConfigEmit, EveryOptionalValueRoundTrips) {
   // Values away from every default, per-link lists that differ, a direction pin, the tune box.
-  auto c = load_config(
-      cfg_path("fum-snake3.yaml"),
-      std::vector<std::string>{
-          "robot.link_mass=[0.1, 0.2, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.3]",
-          "robot.link_end=flat", "gait.alpha=0.1234567890123", "gait.duration=30",
-          "contact.support_rule=outermost", "limits.torque_margin=0.2",
-          "limits.check_stability=false", "servos.2.offset=-7", "servos.3.direction=-1",
-          "bus.direction_pin=17", "bus.echo=true", "loop.on_fault=relax",
-          "loop.feedback=round-robin", "sim.backend=physics", "sim.seed=42", "tune.duration=7.5",
-          "tune.settle=0.5", "tune.bounds.alpha=[0.2, 0.9]", "tune.bounds.wave_speed=[0.02, 0.7]",
-          "http.listen=0.0.0.0:8080", "http.token=abcdefghijklmnop0123", "http.stream_hz=10"});
+  auto c = load_config(cfg_path("fum-snake3.yaml"),
+                       std::vector<std::string>{
+                           "robot.link_mass=[0.1, 0.2, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.3]",
+                           "robot.link_end=flat",
+                           "gait.alpha=0.1234567890123",
+                           "gait.duration=30",
+                           "contact.support_rule=outermost",
+                           "limits.torque_margin=0.2",
+                           "limits.check_stability=false",
+                           "servos.2.offset=-7",
+                           "servos.3.direction=-1",
+                           "bus.direction_pin=17",
+                           "bus.echo=true",
+                           "loop.on_fault=relax",
+                           "loop.feedback=round-robin",
+                           "sim.backend=physics",
+                           "sim.seed=42",
+                           "tune.duration=7.5",
+                           "tune.settle=0.5",
+                           "tune.bounds.alpha=[0.2, 0.9]",
+                           "tune.bounds.wave_speed=[0.02, 0.7]",
+                           "http.listen=0.0.0.0:8080",
+                           "http.token=abcdefghijklmnop0123",
+                           "http.stream_hz=10"});
   ASSERT_TRUE(c) << c.error().describe();
   const Config back = reload(*c);
   expect_same(*c, back);

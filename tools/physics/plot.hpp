@@ -11,7 +11,9 @@ namespace snake3::tools {
 struct Colour {
   int index = 0;
 };
-[[nodiscard]] inline Colour colour(int i) { return Colour{i}; }
+[[nodiscard]] inline Colour colour(int i) {
+  return Colour{i};
+}
 
 struct Series {
   std::string label;

@@ -120,6 +120,7 @@ class Chain {
   // Faults (deterministic: probabilities draw from the seeded Rng in bus order).
   void set_drop_probability(double p) { faults_.drop_probability = p; }
   void set_corrupt_probability(double p) { faults_.corrupt_probability = p; }
+  void set_corrupt_reply_probability(double p) { faults_.corrupt_reply_probability = p; }
   void set_reply_delay(hal::Nanos d) { faults_.reply_delay = d; }
   void silence_at(std::uint8_t id, hal::Nanos at);
   void stick_at(std::uint8_t id, hal::Nanos at);

@@ -44,7 +44,10 @@ struct AlarmFault {
 
 struct FaultConfig {
   double drop_probability = 0.0;
-  double corrupt_probability = 0.0;
+  double corrupt_probability = 0.0;  // per reply BYTE: a bit of it flipped
+  // Per reply: one bit of one of its bytes (chosen evenly) flipped. "1 % of the replies
+  // corrupted" is this at 0.01; corrupt_probability 0.01 garbles about 11 % of 12-byte replies.
+  double corrupt_reply_probability = 0.0;
   hal::Nanos reply_delay{0};
   std::vector<TimedFault> silent;
   std::vector<TimedFault> stuck;
