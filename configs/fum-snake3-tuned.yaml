@@ -1,8 +1,8 @@
 # FUM Snake-3: gait tuned by snake3 tune (docs/tuner.md), objective speed.
 # Made by: snake3 tune --config configs/fum-snake3.yaml --set limits.torque_margin=0.2 --objective speed --evals 1200 --jobs 2 --seed 1 --out configs/fum-snake3-tuned.yaml --csv build/tune-fum.csv --plot docs/physics/tune.png
-# Achieved on the physics body (20 s run): steady speed 159.0 mm/s head first (CoM x travel over gait time 3.00..18.00 s),
-# cost of transport 1.810; wave period 0.425 s. Peak measured servo load 1.199 N·m (joint 3) of 1.200 usable;
-# margins: joint range 38.4 deg, joint speed 3.8 deg/s, planned torque 0.226 N·m, measured load 0.001 N·m, stability 34.2 mm.
+# Achieved on the physics body (20 s run): steady speed 162.4 mm/s head first (CoM x travel over gait time 3.00..18.00 s),
+# cost of transport 1.743; wave period 0.980 s. Peak measured servo load 1.199 N·m (joint 3) of 1.200 usable;
+# margins: joint range 7.5 deg, joint speed 7.6 deg/s, planned torque 0.138 N·m, measured load 0.001 N·m, stability 25.7 mm.
 # The configuration's own gait made 16.5 mm/s under the same rule.
 # Reproduce: snake3 run --config configs/fum-snake3-tuned.yaml --sim --set sim.backend=physics --duration 20
 robot:
@@ -17,12 +17,12 @@ robot:
   joint_axis_height: 0.03
   link_end: rounded
 gait:
-  alpha: 0.384107563885415  # rad, tuned (was 0.6)
-  kn: 1.6605387506042106  # tuned (was 2)
+  alpha: 0.7663349543635035  # rad, tuned (was 0.6)
+  kn: 1.938553578831259  # tuned (was 2)
   body_length: 0.6699999995999999
   profile: continuous
   duration: 0.0
-  wave_speed: 0.9487165275055951  # m/s, tuned (was 0.05)
+  wave_speed: 0.35252089036421863  # m/s, tuned (was 0.05)
   ramp: 2.0
   accel: 0.0625
 contact:
@@ -67,3 +67,5 @@ sim:
 tune:
   duration: 20.0
   settle: 1.0
+http:
+  stream_hz: 25.0
