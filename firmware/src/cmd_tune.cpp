@@ -189,11 +189,11 @@ int run_tune(const TuneFlags& f) {
         budget = fmt::format("{} evaluations", done);
         left = opt.budget_s - el;
       }
-      const std::string best =
-          !progress.have_best.load() ? std::string("no feasible gait yet")
-          : opt.objective == TuneObjective::kSpeed
-              ? fmt::format("best {:.1f} mm/s", -progress.best_objective.load())
-              : fmt::format("best cost of transport {:.3f}", progress.best_objective.load());
+      const std::optional<double> so_far = progress.best();
+      const std::string best = !so_far ? std::string("no feasible gait yet")
+                               : opt.objective == TuneObjective::kSpeed
+                                   ? fmt::format("best {:.1f} mm/s", -*so_far)
+                                   : fmt::format("best cost of transport {:.3f}", *so_far);
       std::fprintf(stderr, "%stune: %s, %s, %s elapsed, ~%s left%s", tty ? "\r" : "",
                    budget.c_str(), best.c_str(), duration_text(el).c_str(),
                    duration_text(left).c_str(), tty ? "   " : "\n");

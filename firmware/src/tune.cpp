@@ -300,13 +300,7 @@ class Island {
     evaluations_.push_back(std::move(e));
     progress_.done.fetch_add(1);
     const TuneEvaluation& r = evaluations_.back();
-    if (r.feasible) {
-      double best = progress_.best_objective.load();
-      while ((!progress_.have_best.load() || r.objective < best) &&
-             !progress_.best_objective.compare_exchange_weak(best, r.objective)) {
-      }
-      progress_.have_best.store(true);
-    }
+    if (r.feasible) progress_.offer(r.objective);
     return r;
   }
 

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -98,11 +99,26 @@ struct TuneOptions {
   std::uint64_t seed = 1;
 };
 
-// Shared with the progress line while the search runs (written by the islands).
-struct TuneProgress {
+// Shared with the progress line while the search runs (written by the islands). The best
+// objective is behind a mutex, not a std::atomic<double>: the ARM920T has no lock-free 64-bit
+// atomics (the cross link would need libatomic), and this is no tick.
+class TuneProgress {
+ public:
   std::atomic<int> done{0};
-  std::atomic<bool> have_best{false};
-  std::atomic<double> best_objective{0};
+
+  // A feasible evaluation's objective: kept when it is the lowest so far.
+  void offer(double objective) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (!best_ || objective < *best_) best_ = objective;
+  }
+  [[nodiscard]] std::optional<double> best() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return best_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::optional<double> best_;
 };
 
 struct TuneResult {
