@@ -733,6 +733,8 @@ TuneConfig read_tune(const Ctx& ctx, const YAML::Node& root) {
   t.bounds.kn = read_bound(b, "kn");
   t.bounds.wave_speed_mps = read_bound(b, "wave_speed");
   return t;
+}
+
 // The console (off by default): no section, or `listen: null`, means no server. The token, when
 // given, must be long enough to guess no faster than the random one and safe in a header.
 HttpConfig read_http(const Ctx& ctx, const YAML::Node& root, const LoopConfig& loop) {
