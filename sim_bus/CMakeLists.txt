@@ -11,6 +11,17 @@ target_include_directories(snake3_sim_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(snake3_sim_bus PUBLIC snake3_hal PRIVATE yaml-cpp)
 snake3_target_defaults(snake3_sim_bus)
 
+# The simple backend's body: the planner's inverse dynamics (gait/) as the chain's load model, so
+# the virtual servos carry the torques a gait needs (snake3/sim/dynamics_load_model.hpp).
+add_library(snake3_sim_dynamics STATIC src/dynamics_load_model.cpp)
+target_link_libraries(snake3_sim_dynamics PUBLIC snake3_sim_bus snake3_gait)
+snake3_target_defaults(snake3_sim_dynamics)
+# Its adapter from the robot configuration (config/), apart so the model stays free of yaml-cpp
+# and the config types, as sim_bus/physics does for the MuJoCo body.
+add_library(snake3_sim_dynamics_config STATIC src/dynamics_from_config.cpp)
+target_link_libraries(snake3_sim_dynamics_config PUBLIC snake3_sim_dynamics snake3_config)
+snake3_target_defaults(snake3_sim_dynamics_config)
+
 # build/bin/dxl-sim: the chain on a pseudo-terminal.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dxl_sim_main.cpp)
   add_executable(dxl-sim dxl_sim_main.cpp)

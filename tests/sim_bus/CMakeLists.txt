@@ -9,6 +9,10 @@ if(TARGET dxl-sim)
 endif()
 snake3_add_gtest(test_virtual_bus SOURCES test_virtual_bus.cpp LIBS snake3_sim_bus LABELS unit)
 snake3_add_gtest(test_chain_config SOURCES test_chain_config.cpp LIBS snake3_sim_bus LABELS unit)
+# The simple backend's body (the planner's inverse dynamics as the chain's load model).
+snake3_add_gtest(test_dynamics_load_model SOURCES test_dynamics_load_model.cpp
+                 LIBS snake3_sim_dynamics_config LABELS unit)
+target_compile_definitions(test_dynamics_load_model PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Against the driver (tests/dynamixel is added before this folder).
 if(TARGET snake3_conformance_suite AND TARGET dxl-sim)
   snake3_add_gtest(test_conformance_sim SOURCES test_conformance_sim.cpp
