@@ -75,7 +75,7 @@ add_library(snake3_app OBJECT ${SNAKE3_APP_SOURCES})
 target_include_directories(snake3_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(snake3_app PUBLIC CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)
 foreach(dep snake3_config snake3_plot snake3_dynamixel snake3_hal_linux snake3_gait snake3_sim_bus
-            snake3_physics_bus snake3_physics_config)
+            snake3_sim_dynamics_config snake3_physics_bus snake3_physics_config)
   if(TARGET ${dep})
     target_link_libraries(snake3_app PUBLIC ${dep})
   endif()

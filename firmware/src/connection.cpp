@@ -11,6 +11,7 @@
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/linux_direction_pin.hpp"
 #include "snake3/hal/tty_port.hpp"
+#include "snake3/sim/dynamics_from_config.hpp"
 #include "snake3/sim/virtual_bus.hpp"
 #if defined(SNAKE3_HAVE_PHYSICS)
 #include "snake3/physics/from_config.hpp"
@@ -131,6 +132,16 @@ std::unique_ptr<Connection> Connection::from_flags(const ConnectionFlags& f,
           "libqhull-dev and reconfigure)";
       return nullptr;
 #endif
+    } else if (cfg.robot.links >= 2) {
+      // sim.backend: simple with a robot description: the servos carry the planner's inverse
+      // dynamics of that body (snake3/sim/dynamics_load_model.hpp). Without one (relax needs no
+      // configuration) the chain keeps its SimpleLoadModel.
+      auto m = sim::make_dynamics_load_model(cfg, c->sim_->chain());
+      if (!m) {
+        error = fmt::format("sim.backend: simple: {}", m.error());
+        return nullptr;
+      }
+      c->load_model_ = std::move(m).value();
     }
     c->port_ = &c->sim_->port();
     if (f.realtime) {

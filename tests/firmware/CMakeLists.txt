@@ -46,6 +46,10 @@ target_compile_definitions(test_supervision_sim PRIVATE SNAKE3_SOURCE_DIR="${PRO
 snake3_add_gtest(test_outputs_sim SOURCES test_outputs_sim.cpp
   LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
 target_compile_definitions(test_outputs_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The runtime on the simple backend with the body's inverse dynamics as the servos' load.
+snake3_add_gtest(test_simple_loads_sim SOURCES test_simple_loads_sim.cpp
+  LIBS snake3_app snake3_sim_bus LABELS integration TIMEOUT 300)
+target_compile_definitions(test_simple_loads_sim PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The runtime on the physics-backed virtual bus (only with MuJoCo).
 if(TARGET snake3_physics_bus)
   snake3_add_gtest(test_physics_run SOURCES test_physics_run.cpp
