@@ -524,7 +524,10 @@ TEST(CliPhysics, ARefusedGaitRunWithNoPlanCheckOverloadsTheServosAndIsExit3) {
 
 // dxl-sim --physics (the pty daemon with the MuJoCo body, stepped to its monotonic clock) and the
 // real firmware over the pty: the one-wave wide-winding gait (refused for stability) that the
-// simple load model carries without a fault overloads servo 4 of the physical body: exit 3.
+// simple backend carries without a fault overloads servo 4 of the physical body: exit 3. The
+// simple backend's servos carry the planner's inverse dynamics, which for this gait peak at
+// ~0.64 N·m: the planner's body tips onto its next support edge quasi-statically, the physical
+// one falls onto a bridge a middle servo cannot hold.
 TEST(CliPhysics, OverAPtyThePhysicsDaemonOverloadsARefusedGaitTheSimpleModelCarries) {
   const std::vector<std::string> gait = {
       "--set", "gait.kn=1", "--set", "gait.alpha=1.4", "--duration", "8", "--no-plan-check"};
