@@ -232,7 +232,9 @@ TEST(RuntimePty, ResponderLate07msAnd3msWithTheShippedConfigCompleteWithRoundRob
     ASSERT_EQ(c.wait(60s), 0) << delay_us << "\n" << slurp(c.err) << slurp(c.out);
     const auto err = slurp(c.err);
     EXPECT_NE(err.find("link: reply latency median"), std::string::npos) << err;
-    if (delay_us == 3000) EXPECT_NE(err.find("round-robin"), std::string::npos) << err;
+    if (delay_us == 3000) {
+      EXPECT_NE(err.find("round-robin"), std::string::npos) << err;
+    }
     EXPECT_NE(slurp(c.out).find("link            reply latency median"), std::string::npos);
     // Rows: t, goal1..8, pos1..8, ...; a pos field is empty when that servo was not read.
     std::istringstream in(slurp(csv));
@@ -248,7 +250,7 @@ TEST(RuntimePty, ResponderLate07msAnd3msWithTheShippedConfigCompleteWithRoundRob
       for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
       ASSERT_GE(f.size(), 17U) << line;
       t = std::stod(f[0]);
-      for (int j = 0; j < 8; ++j) {
+      for (std::size_t j = 0; j < 8; ++j) {
         ASSERT_FALSE(f[1 + j].empty()) << "no goal in row " << rows;
         if (!f[9 + j].empty()) {
           if (last_read[j] >= 0) worst_gap[j] = std::max(worst_gap[j], t - last_read[j]);
@@ -258,7 +260,7 @@ TEST(RuntimePty, ResponderLate07msAnd3msWithTheShippedConfigCompleteWithRoundRob
       ++rows;
     }
     EXPECT_GT(rows, 300) << delay_us;  // the approach and 4 s of gait at 100 Hz
-    for (int j = 0; j < 8; ++j) {
+    for (std::size_t j = 0; j < 8; ++j) {
       EXPECT_GE(last_read[j], 0.0) << "servo " << j + 1 << " never read, " << delay_us;
       EXPECT_LE(worst_gap[j], 1.0) << "servo " << j + 1 << ", " << delay_us;
     }
