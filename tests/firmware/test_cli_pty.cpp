@@ -193,6 +193,22 @@ TEST(CliSim, TheMainJobRunsTheGaitAndPrintsTheSummary) {
   std::filesystem::remove(csv);
 }
 
+// The simple backend's servos carry the planner's inverse dynamics of the body: 0.6 kg links at
+// the shipped gait are refused for torque (exit 4), and run anyway they overload a servo (its
+// Overload bit among the fault rules): exit 3, as on the physics backend.
+TEST(CliSim, ARefusedGaitRunWithNoPlanCheckOverloadsTheSimpleBackendAndIsExit3) {
+  const std::vector<std::string> gait = {
+      "run", "--config", kConfig, "--sim", "--set", "robot.link_mass=0.6", "--duration", "8"};
+  const auto refused = run_snake3(gait, 60s);
+  EXPECT_EQ(refused.code, 4) << refused.err;
+  auto unchecked = gait;
+  unchecked.emplace_back("--no-plan-check");
+  const auto r = run_snake3(unchecked, 60s);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("overload"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("fault (exit 3)"), std::string::npos) << r.out;
+}
+
 // dxl-sim with --wire-timing holds each reply for its return delay and wire time. A shared,
 // loaded test host (ctest -j, sanitizers) misses 10 ms deadlines at times: the lateness budget is
 // raised here, the fault rules for it have their own tests (test_faults_sim).

@@ -75,7 +75,7 @@ SimpleRun run_on_simple(const config::Config& cfg, RunOptions opt) {
 //    (its anchor). The servos' motion (positions a tick ahead at 1.2x the planned speed, filtered
 //    rates) reaches the switch at the end of a lifted phase a step apart from the plan's samples,
 //    and the run may stick at the other end of the bridge: the two choices differ by mu·N times
-//    the joints' heights, up to 0.14 N·m at joints 2 and 7 of this gait (the same motion fed
+//    the joints' heights, about 0.15 N·m at joints 2 and 7 of this gait (the same motion fed
 //    exactly, sample by sample, shows it too);
 //  - Present Load reads in steps of 1.5/1023 N·m, the feedback samples every 10 ms, friction
 //    adds 0.02 N·m/(rad/s) at under 1 rad/s.
