@@ -28,7 +28,10 @@
 // (x_b'' from it) or all slide, and three or more touching points share the load by
 // contact.support_rule. So the loads are those the planner predicts for the motion the servos
 // actually make, including their lag behind the plan and anything the gait does not plan
-// (approach, stops, a stuck servo's frozen joint).
+// (approach, stops, a stuck servo's frozen joint). Where two supports could both stick (the
+// friction is statically indeterminate) the one that stuck before keeps sticking, as in the
+// planner; a run may reach that switch a step apart from the plan's samples and stick at the
+// other end, which moves the shipped gait's peaks at joints 2 and 7 by about 0.15 N·m.
 //
 // Torque off: the servo delivers nothing (load 0; the body is still computed as if the joint held,
 // the model has no limp joint). A servo whose ID is not in the mapping gets SimpleLoadModel's
