@@ -193,6 +193,22 @@ TEST(CliSim, TheMainJobRunsTheGaitAndPrintsTheSummary) {
   std::filesystem::remove(csv);
 }
 
+// The simple backend's servos carry the planner's inverse dynamics of the body: 0.6 kg links at
+// the shipped gait are refused for torque (exit 4), and run anyway they overload a servo (its
+// Overload bit among the fault rules): exit 3, as on the physics backend.
+TEST(CliSim, ARefusedGaitRunWithNoPlanCheckOverloadsTheSimpleBackendAndIsExit3) {
+  const std::vector<std::string> gait = {
+      "run", "--config", kConfig, "--sim", "--set", "robot.link_mass=0.6", "--duration", "8"};
+  const auto refused = run_snake3(gait, 60s);
+  EXPECT_EQ(refused.code, 4) << refused.err;
+  auto unchecked = gait;
+  unchecked.emplace_back("--no-plan-check");
+  const auto r = run_snake3(unchecked, 60s);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("overload"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("fault (exit 3)"), std::string::npos) << r.out;
+}
+
 // dxl-sim with --wire-timing holds each reply for its return delay and wire time. A shared,
 // loaded test host (ctest -j, sanitizers) misses 10 ms deadlines at times: the lateness budget is
 // raised here, the fault rules for it have their own tests (test_faults_sim).
@@ -524,7 +540,10 @@ TEST(CliPhysics, ARefusedGaitRunWithNoPlanCheckOverloadsTheServosAndIsExit3) {
 
 // dxl-sim --physics (the pty daemon with the MuJoCo body, stepped to its monotonic clock) and the
 // real firmware over the pty: the one-wave wide-winding gait (refused for stability) that the
-// simple load model carries without a fault overloads servo 4 of the physical body: exit 3.
+// simple backend carries without a fault overloads servo 4 of the physical body: exit 3. The
+// simple backend's servos carry the planner's inverse dynamics, which for this gait peak at
+// ~0.64 N·m: the planner's body tips onto its next support edge quasi-statically, the physical
+// one falls onto a bridge a middle servo cannot hold.
 TEST(CliPhysics, OverAPtyThePhysicsDaemonOverloadsARefusedGaitTheSimpleModelCarries) {
   const std::vector<std::string> gait = {
       "--set", "gait.kn=1", "--set", "gait.alpha=1.4", "--duration", "8", "--no-plan-check"};
