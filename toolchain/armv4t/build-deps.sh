@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The project's dependencies for the ARMv4T toolchain, installed into its sysroot (usr/),
-# from what Debian 12's archive serves (apt-get download of the binary packages):
+# The project's dependencies for the ARMv4T toolchain, installed into its sysroot (usr/), from
+# what Debian 12's archive serves: binary packages (apt-get download) and, through a deb-src
+# entry that deb-source.sh adds when missing, source packages (apt-get source):
 #   eigen    libeigen3-dev: headers and CMake package, as shipped (header-only library)
 #   fmt      libfmt-dev's headers, used header-only (FMT_HEADER_ONLY): its full implementation
 #            is in fmt/format-inl.h. Debian's CMake package names the amd64 libfmt.so, so the
@@ -10,12 +11,11 @@
 #            with a spdlog-config.cmake of ours.
 #   gtest    googletest's full source (/usr/src/googletest of the googletest package), built
 #            static with the ARMv4T compiler (gtest, gtest_main, gmock, gmock_main).
-#   yaml-cpp Debian ships no yaml-cpp source (libyaml-cpp-dev holds headers and the .so only,
-#            and source packages are not reachable): the project's own replacement,
-#            toolchain/armv4t/yaml-cpp-lite, installed as the CMake package yaml-cpp (target
-#            yaml-cpp), its tests run under qemu-arm -cpu ti925t (see docs/armv4t.md).
+#   yaml-cpp the yaml-cpp source package (0.7.0, Debian's patches applied), built static with
+#            the ARMv4T compiler; CMake package yaml-cpp, target yaml-cpp, as libyaml-cpp-dev's.
 #   cli11    libcli11-dev's headers and CMake package (CLI11::CLI11), as shipped: header only.
-#   libserial: none; the ARMv4T build uses hal/src/posix (SNAKE3_SERIAL_BACKEND=posix).
+#   libserial: not built; the ARMv4T build uses hal::TermiosPort (hal/src/linux/termios_port.cpp,
+#            SNAKE3_SERIAL_BACKEND=posix), which needs no library.
 # Stamps and logs as in build-toolchain.sh (stamps/deps-<name>.done, logs/deps-<name>.log).
 #   toolchain/armv4t/build-deps.sh [--force NAME]
 set -euo pipefail
@@ -158,16 +158,27 @@ dep_gtest() {
 }
 
 dep_yaml-cpp() {
-  # snake3's own yaml-cpp-lite (toolchain/armv4t/yaml-cpp-lite): the yaml-cpp API the project
-  # uses, with yaml-cpp 0.7's semantics; its tests run here under qemu-arm -cpu ti925t.
-  local b="${BUILD}/deps-yaml-cpp"
+  # Debian's yaml-cpp source package (0.7.0, Debian's patches applied; deb-source.sh adds the
+  # deb-src entry apt needs), built static with the ARMv4T compiler. It installs what Debian's
+  # libyaml-cpp-dev does: <yaml-cpp/yaml.h>, libyaml-cpp.a and the CMake package yaml-cpp
+  # (target yaml-cpp) in usr/lib/cmake/yaml-cpp. Contrib stays on, as in Debian's build.
+  local src b="${BUILD}/deps-yaml-cpp"
   rm -rf "${b}"
-  cmake -S "${here}/yaml-cpp-lite" -B "${b}" -G Ninja --toolchain "${here}/armv4t.cmake" \
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="${SYSROOT}/usr" -DYAML_LITE_TESTS=ON
-  "${NICE[@]}" cmake --build "${b}" -j "${JOBS}"
-  QEMU_CPU=ti925t ctest --test-dir "${b}" --output-on-failure
-  cmake --install "${b}"
+  src="$("${here}/deb-source.sh" yaml-cpp "${b}/src" | tail -n 1)"
+  cmake -S "${src}" -B "${b}/build" -G Ninja --toolchain "${here}/armv4t.cmake" \
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="${SYSROOT}/usr" \
+    -DYAML_BUILD_SHARED_LIBS=OFF -DYAML_CPP_BUILD_TESTS=OFF -DYAML_CPP_BUILD_TOOLS=OFF
+  "${NICE[@]}" cmake --build "${b}/build" -j "${JOBS}"
+  rm -rf "${SYSROOT}/usr/include/yaml-cpp" "${SYSROOT}/usr/lib/cmake/yaml-cpp"
+  cmake --install "${b}/build"
+  ls "${SYSROOT}/usr/lib/libyaml-cpp.a" "${SYSROOT}/usr/lib/cmake/yaml-cpp"
 }
+
+# A yaml-cpp stamp with no yaml-cpp-targets.cmake (the CMake export of yaml-cpp's own build) in
+# the sysroot comes from an earlier recipe of this script: that sysroot gets yaml-cpp anew.
+if [[ ! -f "${SYSROOT}/usr/lib/cmake/yaml-cpp/yaml-cpp-targets.cmake" ]]; then
+  rm -f "${STAMPS}/deps-yaml-cpp.done"
+fi
 
 for d in "${DEPS[@]}"; do
   if [[ -f "${STAMPS}/deps-${d}.done" ]]; then
