@@ -14,6 +14,10 @@
 #   yaml-cpp the yaml-cpp source package (0.7.0, Debian's patches applied), built static with
 #            the ARMv4T compiler; CMake package yaml-cpp, target yaml-cpp, as libyaml-cpp-dev's.
 #   cli11    libcli11-dev's headers and CMake package (CLI11::CLI11), as shipped: header only.
+#   nlohmann-json  nlohmann-json3-dev's headers, CMake package and pkg-config file, as shipped.
+#   cpp-httplib    the whole httplib.h of the cpp-httplib source package (0.11.4), header only,
+#            with a pkg-config file cpp-httplib of ours; skipped when the C library has no
+#            <ifaddrs.h>, which httplib.h needs (then snake3 is built without the console).
 #   libserial: not built; the ARMv4T build uses hal::TermiosPort (hal/src/linux/termios_port.cpp,
 #            SNAKE3_SERIAL_BACKEND=posix), which needs no library.
 # Stamps and logs as in build-toolchain.sh (stamps/deps-<name>.done, logs/deps-<name>.log).
@@ -22,7 +26,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=toolchain/armv4t/env.sh
 source "${here}/env.sh"
-readonly DEPS=(eigen fmt spdlog gtest yaml-cpp cli11)
+readonly DEPS=(eigen fmt spdlog gtest yaml-cpp cli11 nlohmann-json cpp-httplib)
 JOBS="${JOBS:-2}"
 BUILD="${SNAKE3_ARMV4T_DIR}/build"
 STAMPS="${BUILD}/stamps"
@@ -142,6 +146,56 @@ dep_cli11() {
   cp -a "${x}/usr/include/CLI" "${SYSROOT}/usr/include/"
   cp -a "${x}/usr/share/cmake/CLI11" "${SYSROOT}/usr/share/cmake/"
   ls "${SYSROOT}/usr/share/cmake/CLI11"
+}
+
+dep_nlohmann-json() {
+  # Header only; its CMake package (nlohmann_json::nlohmann_json) and pkg-config file find the
+  # headers relative to themselves, so they are copied as shipped.
+  local x
+  x="$(unpack nlohmann-json3-dev)"
+  mkdir -p "${SYSROOT}/usr/include" "${SYSROOT}/usr/share/cmake" "${SYSROOT}/usr/share/pkgconfig"
+  rm -rf "${SYSROOT}/usr/include/nlohmann" "${SYSROOT}/usr/share/cmake/nlohmann_json"
+  cp -a "${x}/usr/include/nlohmann" "${SYSROOT}/usr/include/"
+  cp -a "${x}/usr/share/cmake/nlohmann_json" "${SYSROOT}/usr/share/cmake/"
+  cp -a "${x}/usr/share/pkgconfig/nlohmann_json.pc" "${SYSROOT}/usr/share/pkgconfig/"
+  ls "${SYSROOT}/usr/share/cmake/nlohmann_json"
+}
+
+dep_cpp-httplib() {
+  # Not libcpp-httplib-dev: Debian builds cpp-httplib split, its header only declares what
+  # libcpp-httplib.so defines, and its pkg-config file requires OpenSSL, zlib and Brotli. Debian's
+  # source package (deb-source.sh) holds the whole library in one header, httplib.h, as upstream
+  # ships it; that header goes into the sysroot with a pkg-config file cpp-httplib of ours
+  # (firmware/CMakeLists.txt finds the console's HTTP library by that name). Plain HTTP only, as
+  # the console uses it; CPPHTTPLIB_USE_POLL as in Debian's build (poll(), not select()).
+  # httplib.h includes <ifaddrs.h> and calls getifaddrs(), which uClibc-ng only has when built
+  # with UCLIBC_SUPPORT_AI_ADDRCONFIG (off in build-toolchain.sh's uClibc-ng, as in its
+  # defconfig). Without them the header is not installed: firmware/CMakeLists.txt then finds
+  # no cpp-httplib and builds snake3 without the console, instead of failing in httplib.h.
+  local src ver b="${BUILD}/deps-cpp-httplib"
+  rm -rf "${b}" "${SYSROOT}/usr/include/httplib.h" "${SYSROOT}/usr/lib/pkgconfig/cpp-httplib.pc"
+  if [[ ! -f "${SYSROOT}/usr/include/ifaddrs.h" ]]; then
+    echo "cpp-httplib: not installed, the C library has no <ifaddrs.h> (getifaddrs);" \
+      "snake3 is built without the console (run --http)"
+    return 0
+  fi
+  src="$("${here}/deb-source.sh" cpp-httplib "${b}" | tail -n 1)"
+  ver="$(sed -n 's/^#define CPPHTTPLIB_VERSION "\(.*\)"/\1/p' "${src}/httplib.h")"
+  [[ -n "${ver}" ]] || { echo "no CPPHTTPLIB_VERSION in ${src}/httplib.h" >&2; return 1; }
+  mkdir -p "${SYSROOT}/usr/include" "${SYSROOT}/usr/lib/pkgconfig"
+  cp "${src}/httplib.h" "${SYSROOT}/usr/include/httplib.h"
+  cat >"${SYSROOT}/usr/lib/pkgconfig/cpp-httplib.pc" <<PEOF
+# cpp-httplib ${ver} from Debian's source package, header only (toolchain/armv4t/build-deps.sh).
+prefix=/usr
+includedir=\${prefix}/include
+
+Name: cpp-httplib
+Description: A C++ HTTP server and client library, header only, without TLS or compression
+Version: ${ver}
+Libs: -pthread
+Cflags: -I\${includedir} -DCPPHTTPLIB_USE_POLL
+PEOF
+  echo "cpp-httplib ${ver} header-only"
 }
 
 dep_gtest() {
