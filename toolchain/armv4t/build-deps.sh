@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The project's dependencies for the ARMv4T toolchain, installed into its sysroot (usr/),
-# from what Debian 12's archive serves (apt-get download of the binary packages):
+# The project's dependencies for the ARMv4T toolchain, installed into its sysroot (usr/), from
+# what Debian 12's archive serves: binary packages (apt-get download) and, through a deb-src
+# entry that deb-source.sh adds when missing, source packages (apt-get source):
 #   eigen    libeigen3-dev: headers and CMake package, as shipped (header-only library)
 #   fmt      libfmt-dev's headers, used header-only (FMT_HEADER_ONLY): its full implementation
 #            is in fmt/format-inl.h. Debian's CMake package names the amd64 libfmt.so, so the
@@ -10,19 +11,22 @@
 #            with a spdlog-config.cmake of ours.
 #   gtest    googletest's full source (/usr/src/googletest of the googletest package), built
 #            static with the ARMv4T compiler (gtest, gtest_main, gmock, gmock_main).
-#   yaml-cpp Debian ships no yaml-cpp source (libyaml-cpp-dev holds headers and the .so only,
-#            and source packages are not reachable): the project's own replacement,
-#            toolchain/armv4t/yaml-cpp-lite, installed as the CMake package yaml-cpp (target
-#            yaml-cpp), its tests run under qemu-arm -cpu ti925t (see docs/armv4t.md).
+#   yaml-cpp the yaml-cpp source package (0.7.0, Debian's patches applied), built static with
+#            the ARMv4T compiler; CMake package yaml-cpp, target yaml-cpp, as libyaml-cpp-dev's.
 #   cli11    libcli11-dev's headers and CMake package (CLI11::CLI11), as shipped: header only.
-#   libserial: none; the ARMv4T build uses hal/src/posix (SNAKE3_SERIAL_BACKEND=posix).
+#   nlohmann-json  nlohmann-json3-dev's headers, CMake package and pkg-config file, as shipped.
+#   cpp-httplib    the whole httplib.h of the cpp-httplib source package (0.11.4), header only,
+#            with a pkg-config file cpp-httplib of ours; skipped when the C library has no
+#            <ifaddrs.h>, which httplib.h needs (then snake3 is built without the console).
+#   libserial: not built; the ARMv4T build uses hal::TermiosPort (hal/src/linux/termios_port.cpp,
+#            SNAKE3_SERIAL_BACKEND=posix), which needs no library.
 # Stamps and logs as in build-toolchain.sh (stamps/deps-<name>.done, logs/deps-<name>.log).
 #   toolchain/armv4t/build-deps.sh [--force NAME]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=toolchain/armv4t/env.sh
 source "${here}/env.sh"
-readonly DEPS=(eigen fmt spdlog gtest yaml-cpp cli11)
+readonly DEPS=(eigen fmt spdlog gtest yaml-cpp cli11 nlohmann-json cpp-httplib)
 JOBS="${JOBS:-2}"
 BUILD="${SNAKE3_ARMV4T_DIR}/build"
 STAMPS="${BUILD}/stamps"
@@ -144,6 +148,56 @@ dep_cli11() {
   ls "${SYSROOT}/usr/share/cmake/CLI11"
 }
 
+dep_nlohmann-json() {
+  # Header only; its CMake package (nlohmann_json::nlohmann_json) and pkg-config file find the
+  # headers relative to themselves, so they are copied as shipped.
+  local x
+  x="$(unpack nlohmann-json3-dev)"
+  mkdir -p "${SYSROOT}/usr/include" "${SYSROOT}/usr/share/cmake" "${SYSROOT}/usr/share/pkgconfig"
+  rm -rf "${SYSROOT}/usr/include/nlohmann" "${SYSROOT}/usr/share/cmake/nlohmann_json"
+  cp -a "${x}/usr/include/nlohmann" "${SYSROOT}/usr/include/"
+  cp -a "${x}/usr/share/cmake/nlohmann_json" "${SYSROOT}/usr/share/cmake/"
+  cp -a "${x}/usr/share/pkgconfig/nlohmann_json.pc" "${SYSROOT}/usr/share/pkgconfig/"
+  ls "${SYSROOT}/usr/share/cmake/nlohmann_json"
+}
+
+dep_cpp-httplib() {
+  # Not libcpp-httplib-dev: Debian builds cpp-httplib split, its header only declares what
+  # libcpp-httplib.so defines, and its pkg-config file requires OpenSSL, zlib and Brotli. Debian's
+  # source package (deb-source.sh) holds the whole library in one header, httplib.h, as upstream
+  # ships it; that header goes into the sysroot with a pkg-config file cpp-httplib of ours
+  # (firmware/CMakeLists.txt finds the console's HTTP library by that name). Plain HTTP only, as
+  # the console uses it; CPPHTTPLIB_USE_POLL as in Debian's build (poll(), not select()).
+  # httplib.h includes <ifaddrs.h> and calls getifaddrs(), which uClibc-ng only has when built
+  # with UCLIBC_SUPPORT_AI_ADDRCONFIG (off in build-toolchain.sh's uClibc-ng, as in its
+  # defconfig). Without them the header is not installed: firmware/CMakeLists.txt then finds
+  # no cpp-httplib and builds snake3 without the console, instead of failing in httplib.h.
+  local src ver b="${BUILD}/deps-cpp-httplib"
+  rm -rf "${b}" "${SYSROOT}/usr/include/httplib.h" "${SYSROOT}/usr/lib/pkgconfig/cpp-httplib.pc"
+  if [[ ! -f "${SYSROOT}/usr/include/ifaddrs.h" ]]; then
+    echo "cpp-httplib: not installed, the C library has no <ifaddrs.h> (getifaddrs);" \
+      "snake3 is built without the console (run --http)"
+    return 0
+  fi
+  src="$("${here}/deb-source.sh" cpp-httplib "${b}" | tail -n 1)"
+  ver="$(sed -n 's/^#define CPPHTTPLIB_VERSION "\(.*\)"/\1/p' "${src}/httplib.h")"
+  [[ -n "${ver}" ]] || { echo "no CPPHTTPLIB_VERSION in ${src}/httplib.h" >&2; return 1; }
+  mkdir -p "${SYSROOT}/usr/include" "${SYSROOT}/usr/lib/pkgconfig"
+  cp "${src}/httplib.h" "${SYSROOT}/usr/include/httplib.h"
+  cat >"${SYSROOT}/usr/lib/pkgconfig/cpp-httplib.pc" <<PEOF
+# cpp-httplib ${ver} from Debian's source package, header only (toolchain/armv4t/build-deps.sh).
+prefix=/usr
+includedir=\${prefix}/include
+
+Name: cpp-httplib
+Description: A C++ HTTP server and client library, header only, without TLS or compression
+Version: ${ver}
+Libs: -pthread
+Cflags: -I\${includedir} -DCPPHTTPLIB_USE_POLL
+PEOF
+  echo "cpp-httplib ${ver} header-only"
+}
+
 dep_gtest() {
   local x b="${BUILD}/deps-gtest"
   x="$(unpack googletest)"
@@ -158,16 +212,27 @@ dep_gtest() {
 }
 
 dep_yaml-cpp() {
-  # snake3's own yaml-cpp-lite (toolchain/armv4t/yaml-cpp-lite): the yaml-cpp API the project
-  # uses, with yaml-cpp 0.7's semantics; its tests run here under qemu-arm -cpu ti925t.
-  local b="${BUILD}/deps-yaml-cpp"
+  # Debian's yaml-cpp source package (0.7.0, Debian's patches applied; deb-source.sh adds the
+  # deb-src entry apt needs), built static with the ARMv4T compiler. It installs what Debian's
+  # libyaml-cpp-dev does: <yaml-cpp/yaml.h>, libyaml-cpp.a and the CMake package yaml-cpp
+  # (target yaml-cpp) in usr/lib/cmake/yaml-cpp. Contrib stays on, as in Debian's build.
+  local src b="${BUILD}/deps-yaml-cpp"
   rm -rf "${b}"
-  cmake -S "${here}/yaml-cpp-lite" -B "${b}" -G Ninja --toolchain "${here}/armv4t.cmake" \
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="${SYSROOT}/usr" -DYAML_LITE_TESTS=ON
-  "${NICE[@]}" cmake --build "${b}" -j "${JOBS}"
-  QEMU_CPU=ti925t ctest --test-dir "${b}" --output-on-failure
-  cmake --install "${b}"
+  src="$("${here}/deb-source.sh" yaml-cpp "${b}/src" | tail -n 1)"
+  cmake -S "${src}" -B "${b}/build" -G Ninja --toolchain "${here}/armv4t.cmake" \
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="${SYSROOT}/usr" \
+    -DYAML_BUILD_SHARED_LIBS=OFF -DYAML_CPP_BUILD_TESTS=OFF -DYAML_CPP_BUILD_TOOLS=OFF
+  "${NICE[@]}" cmake --build "${b}/build" -j "${JOBS}"
+  rm -rf "${SYSROOT}/usr/include/yaml-cpp" "${SYSROOT}/usr/lib/cmake/yaml-cpp"
+  cmake --install "${b}/build"
+  ls "${SYSROOT}/usr/lib/libyaml-cpp.a" "${SYSROOT}/usr/lib/cmake/yaml-cpp"
 }
+
+# A yaml-cpp stamp with no yaml-cpp-targets.cmake (the CMake export of yaml-cpp's own build) in
+# the sysroot comes from an earlier recipe of this script: that sysroot gets yaml-cpp anew.
+if [[ ! -f "${SYSROOT}/usr/lib/cmake/yaml-cpp/yaml-cpp-targets.cmake" ]]; then
+  rm -f "${STAMPS}/deps-yaml-cpp.done"
+fi
 
 for d in "${DEPS[@]}"; do
   if [[ -f "${STAMPS}/deps-${d}.done" ]]; then
