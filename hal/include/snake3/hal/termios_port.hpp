@@ -1,8 +1,9 @@
 #pragma once
 // SerialPort on a TTY (or pty) through POSIX termios and ppoll() only: no third-party library.
 // The serial backend of builds without libserial (SNAKE3_SERIAL_BACKEND=termios), such as the
-// static ARMv4T firmware built by toolchain/armv4t/, for which Debian's archive serves no
-// libserial source; built and tested on every host as well.
+// static ARMv4T firmware built by toolchain/armv4t/ (libserial's Debian source could be built
+// there as yaml-cpp's is, but one backend on system calls alone is less to carry on a 64 MB
+// board); built and tested on every host as well.
 //
 // open() takes the device for one owner (flock and TIOCEXCL, see tty_device.hpp; a held port
 // is kBusy), refuses what is not a terminal (kNotATerminal), reports the kind of link (info()),
