@@ -228,6 +228,9 @@ stage_uclibc() {
   ucfg UCLIBC_HAS_PRINTF_M_SPEC y
   ucfg UCLIBC_HAS_SSP y
   ucfg UCLIBC_HAS_BACKTRACE n
+  # getifaddrs() and <ifaddrs.h> (cpp-httplib, the operator console, needs them): netlink.
+  ucfg UCLIBC_USE_NETLINK y
+  ucfg UCLIBC_SUPPORT_AI_ADDRCONFIG y
   ucfg KERNEL_HEADERS "\"${SNAKE3_ARMV4T_SYSROOT}/usr/include\""
   ucfg RUNTIME_PREFIX '"/"'
   ucfg DEVEL_PREFIX '"/usr/"'
