@@ -48,7 +48,7 @@ std::string temp(const std::string& name) {
   return (fs::temp_directory_path() / ("snake3_test_tune_cli_" + name)).string();
 }
 
-std::string slurp(const std::string& path) {
+[[maybe_unused]] std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
