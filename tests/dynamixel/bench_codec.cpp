@@ -35,6 +35,28 @@ void BM_EncodeSyncWrite8GoalSpeed(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 48);
 }
 
+// The same SYNC_WRITE encoded into a packet the caller owns, as Bus::sync_write does (no copy
+// of the 259-byte packet into a returned value).
+void BM_EncodeSyncWrite8GoalSpeedInPlace(benchmark::State& state) {
+  std::array<std::array<std::uint8_t, 4>, 8> data{};
+  std::array<SyncEntry, 8> entries{};
+  std::uint16_t goal = 300;
+  Packet p;
+  for (auto _ : state) {
+    for (std::uint8_t i = 0; i < 8; ++i) {
+      const auto g = static_cast<std::uint16_t>(goal + i);
+      data[i] = {lo_byte(g), hi_byte(g), 0x00, 0x01};
+      entries[i] = {static_cast<std::uint8_t>(i + 1), data[i]};
+    }
+    auto s = encode_sync_write(p, 30, 4, entries);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(p);
+    goal = static_cast<std::uint16_t>(goal == 700 ? 300 : goal + 1);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 48);
+}
+
 void BM_ParseStatusStream(benchmark::State& state) {
   // 64 replies to READ(36, 6) from IDs 1..8: 12 bytes each.
   std::vector<std::uint8_t> stream;
@@ -81,4 +103,5 @@ void BM_BusRead2(benchmark::State& state) {
 
 BENCHMARK(BM_BusRead2);
 BENCHMARK(BM_EncodeSyncWrite8GoalSpeed);
+BENCHMARK(BM_EncodeSyncWrite8GoalSpeedInPlace);
 BENCHMARK(BM_ParseStatusStream);
