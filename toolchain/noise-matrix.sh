@@ -9,6 +9,8 @@
 # through chrt when it is allowed), but a pty is still paced by the host's scheduler.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=toolchain/dxl-sim-pty.sh
+source toolchain/dxl-sim-pty.sh
 build="${1:-build}"
 duration="${2:-60}"
 seeds="${3:-1 2 3 4 5 6 7 8 9 10}"
@@ -33,19 +35,8 @@ for seed in ${seeds}; do
     # flipped (dxl-sim's --corrupt is per byte: 0.01 would garble about 11 % of the replies).
     flag="--drop"
     [[ "${fault}" == corrupt ]] && flag="--corrupt-replies"
-    "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing --seed "${seed}" "${flag}" 0.01 \
-      >"${out}" 2>"${work}/sim.err" &
-    sim_pid=$!
-    pty=""
-    for _ in $(seq 300); do
-      pty="$(head -n1 "${out}" 2>/dev/null || true)"
-      [[ -n "${pty}" ]] && break
-      sleep 0.01
-    done
-    if [[ -z "${pty}" ]]; then
-      echo "noise-matrix: dxl-sim gave no pty: $(cat "${work}/sim.err")" >&2
-      exit 2
-    fi
+    start_dxl_sim noise-matrix "${out}" "${work}/sim.err" -- \
+      "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing --seed "${seed}" "${flag}" 0.01
     log="${work}/run-${seed}-${fault}.log"
     set +e
     "${snake3}" run --config "${config}" --port "${pty}" --duration "${duration}" >"${log}" 2>&1

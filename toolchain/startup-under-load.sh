@@ -11,6 +11,8 @@
 # faults in the gait (exit 3: the loop missed its deadlines on a starved pty) is listed too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=toolchain/dxl-sim-pty.sh
+source toolchain/dxl-sim-pty.sh
 build="${1:-build}"
 runs="${2:-20}"
 hogs="${3:-$(nproc)}"
@@ -39,18 +41,7 @@ ok=0
 started=0
 for run in $(seq "${runs}"); do
   out="${work}/sim-${run}.out"
-  "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing >"${out}" 2>"${work}/sim.err" &
-  sim_pid=$!
-  pty=""
-  for _ in $(seq 500); do
-    pty="$(head -n1 "${out}" 2>/dev/null || true)"
-    [[ -n "${pty}" ]] && break
-    sleep 0.01
-  done
-  if [[ -z "${pty}" ]]; then
-    echo "startup-under-load: dxl-sim gave no pty: $(cat "${work}/sim.err")" >&2
-    exit 2
-  fi
+  start_dxl_sim startup-under-load "${out}" "${work}/sim.err" -- "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing
   log="${work}/run-${run}.log"
   set +e
   "${snake3}" run --config "${config}" --port "${pty}" --duration 5 >"${log}" 2>&1
