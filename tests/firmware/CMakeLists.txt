@@ -62,7 +62,8 @@ target_compile_definitions(test_cli_pty PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOU
   SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>"
   SNAKE3_TEST_PHYSICS=$<TARGET_EXISTS:snake3_physics_bus>)
 add_dependencies(test_cli_pty snake3 dxl-sim)
-snake3_add_gtest(test_runtime_pty SOURCES test_runtime_pty.cpp LABELS integration TIMEOUT 120)
+snake3_add_gtest(test_runtime_pty SOURCES test_runtime_pty.cpp LABELS integration TIMEOUT 120
+                 RUN_SERIAL)
 target_compile_definitions(test_runtime_pty PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SNAKE3_BIN="$<TARGET_FILE:snake3>" DXL_SIM_BIN="$<TARGET_FILE:dxl-sim>")
 add_dependencies(test_runtime_pty snake3 dxl-sim)
