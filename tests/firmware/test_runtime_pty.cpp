@@ -221,6 +221,11 @@ TEST(RuntimePty, ResponderLate07msAnd3msWithTheShippedConfigCompleteWithRoundRob
   if (std::getenv("SNAKE3_UNDER_QEMU") != nullptr) {
     GTEST_SKIP() << "both ends emulated: replies are not 0.7 ms late but tens of ms";
   }
+  if (std::getenv("SNAKE3_UNDER_SANITIZER") != nullptr) {
+    // A tick of the instrumented firmware against an instrumented responder costs several
+    // times its real bus time; the timing is the plain build's test.
+    GTEST_SKIP() << "ASan/UBSan build: the 0.7 ms responder's ticks overrun the period";
+  }
   for (const int delay_us : {700, 3000}) {
     const std::string tag = "late" + std::to_string(delay_us);
     DxlSim sim({"--ids", "1-8", "--wire-timing", "--delay-us", std::to_string(delay_us)},
