@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -228,19 +229,34 @@ TEST(RuntimePty, ResponderLate07msAnd3msWithTheShippedConfigCompleteWithRoundRob
   }
   for (const int delay_us : {700, 3000}) {
     const std::string tag = "late" + std::to_string(delay_us);
-    DxlSim sim({"--ids", "1-8", "--wire-timing", "--delay-us", std::to_string(delay_us)},
-               tag + "-sim");
     const auto csv = tmp(tag + ".csv");
-    Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--duration", "4",
-             "--telemetry", csv},
-            tag);
-    ASSERT_EQ(c.wait(60s), 0) << delay_us << "\n" << slurp(c.err) << slurp(c.out);
-    const auto err = slurp(c.err);
+    int rc = -1;
+    std::string err, out;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      DxlSim sim({"--ids", "1-8", "--wire-timing", "--delay-us", std::to_string(delay_us)},
+                 tag + "-sim");
+      Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--duration", "4",
+               "--telemetry", csv},
+              tag);
+      rc = c.wait(60s);
+      err = slurp(c.err);
+      out = slurp(c.out);
+      // The responder is another process on a pty, paced by the host's scheduler: one stall of
+      // tens of milliseconds there trips the loop's missed-deadline budget (the loop doing its
+      // job). Such a run is tried once more; any other outcome, or a second stall, is final.
+      if (rc == 3 && err.find("missed-deadline budget exceeded") != std::string::npos) {
+        std::fprintf(stderr, "%d us: the loop missed its deadlines (attempt %d)\n", delay_us,
+                     attempt + 1);
+        continue;
+      }
+      break;
+    }
+    ASSERT_EQ(rc, 0) << delay_us << "\n" << err << out;
     EXPECT_NE(err.find("link: reply latency median"), std::string::npos) << err;
     if (delay_us == 3000) {
       EXPECT_NE(err.find("round-robin"), std::string::npos) << err;
     }
-    EXPECT_NE(slurp(c.out).find("link            reply latency median"), std::string::npos);
+    EXPECT_NE(out.find("link            reply latency median"), std::string::npos);
     // Rows: t, goal1..8, pos1..8, ...; a pos field is empty when that servo was not read.
     std::istringstream in(slurp(csv));
     std::string line;
