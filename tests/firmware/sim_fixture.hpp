@@ -81,4 +81,24 @@ inline Csv read_csv(const std::string& path) {
   return c;
 }
 
+// Robot::run()'s steps (open, configure, plan, activate, loop, finish), keeping a start-up
+// refusal's message in `startup_error`; the exit code.
+inline int run_steps(Robot& robot, std::string& startup_error) {
+  int exit_code = -1;
+  auto step = [&](StartupStatus st) {
+    if (!st) {
+      startup_error = st.error().message;
+      exit_code = st.error().exit_code;
+    }
+    return static_cast<bool>(st);
+  };
+  if (step(robot.open_and_check()) && step(robot.configure_servos()) && step(robot.plan_gait()) &&
+      step(robot.activate()) && step(robot.begin_loop())) {
+    while (robot.tick()) {
+    }
+    exit_code = robot.finish();
+  }
+  return exit_code;
+}
+
 }  // namespace snake3::app::testing

@@ -56,20 +56,7 @@ PhysicsRun run_on_physics(const config::Config& cfg, RunOptions opt) {
   opt.port_path = conn->path();
   opt.telemetry_extra = physics_telemetry(*conn);
   Robot robot(conn->port(), conn->clock(), conn->pin(), cfg, opt);
-  // Robot::run()'s steps, keeping a start-up refusal's message.
-  auto step = [&](StartupStatus st) {
-    if (!st) {
-      r.startup_error = st.error().message;
-      r.exit_code = st.error().exit_code;
-    }
-    return static_cast<bool>(st);
-  };
-  if (step(robot.open_and_check()) && step(robot.configure_servos()) && step(robot.plan_gait()) &&
-      step(robot.activate()) && step(robot.begin_loop())) {
-    while (robot.tick()) {
-    }
-    r.exit_code = robot.finish();
-  }
+  r.exit_code = testing::run_steps(robot, r.startup_error);
   r.summary = robot.summary();
   r.end_com_x = conn->physics()->com().x;
   return r;

@@ -51,19 +51,7 @@ SimpleRun run_on_simple(const config::Config& cfg, RunOptions opt) {
   EXPECT_EQ(conn->physics(), nullptr);
   opt.port_path = conn->path();
   Robot robot(conn->port(), conn->clock(), conn->pin(), cfg, opt);
-  auto step = [&](StartupStatus st) {
-    if (!st) {
-      r.startup_error = st.error().message;
-      r.exit_code = st.error().exit_code;
-    }
-    return static_cast<bool>(st);
-  };
-  if (step(robot.open_and_check()) && step(robot.configure_servos()) && step(robot.plan_gait()) &&
-      step(robot.activate()) && step(robot.begin_loop())) {
-    while (robot.tick()) {
-    }
-    r.exit_code = robot.finish();
-  }
+  r.exit_code = testing::run_steps(robot, r.startup_error);
   r.summary = robot.summary();
   return r;
 }
