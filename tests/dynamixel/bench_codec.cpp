@@ -71,7 +71,7 @@ void BM_ParseStatusStream(benchmark::State& state) {
   StatusParser parser;
   std::uint64_t sum = 0;
   for (auto _ : state) {
-    parser.feed(stream, [&](const StatusPacket& s) { sum += s.param_bytes[0]; });
+    parser.feed(stream, [&](const StatusPacket& s) { sum += s.param_data[0]; });
     benchmark::DoNotOptimize(sum);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 64);

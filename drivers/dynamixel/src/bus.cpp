@@ -40,10 +40,12 @@ Bus::Bus(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, BusOp
   // jiffy of sleep), so it is skipped unless asked for.
   switches_ = pin_.switches_direction();
   if (switches_) options_.drain_before_rx = true;
-  for (auto& s : servos_) {
-    s.status_return_level = options_.default_status_return_level;
-    s.return_delay_us = options_.default_return_delay_us;
-  }
+  const ServoAssumptions factory{options_.default_status_return_level,
+                                 options_.default_return_delay_us,
+                                 std::chrono::microseconds{options_.default_return_delay_us}};
+  servos_.fill(factory);
+  margins_ = options_.reply_margin + options_.os_latency;
+  update_allowance();
 }
 
 void Bus::set_status_return_level(std::uint8_t id, std::uint8_t level) {
@@ -55,10 +57,14 @@ void Bus::set_status_return_level(std::uint8_t id, std::uint8_t level) {
 }
 
 void Bus::set_return_delay(std::uint8_t id, std::uint32_t us) {
+  auto set = [us](ServoAssumptions& s) {
+    s.return_delay_us = us;
+    s.return_delay = std::chrono::microseconds{us};
+  };
   if (id == kBroadcastId) {
-    for (auto& s : servos_) s.return_delay_us = us;
+    for (auto& s : servos_) set(s);
   } else if (id <= kMaxId) {
-    servos_[id].return_delay_us = us;
+    set(servos_[id]);
   }
 }
 
@@ -94,14 +100,21 @@ bool Bus::expects_reply(std::uint8_t id, Instruction instruction) const {
   }
 }
 
-Nanos Bus::wire(std::size_t bytes) const {
+// A 64-bit division per size once per rate, instead of several per transaction.
+[[gnu::cold]] void Bus::make_wire_table(std::uint32_t baud) const {
+  for (std::size_t n = 0; n < wire_.size(); ++n) wire_[n] = hal::wire_time(n, baud);
+  wire_baud_ = baud;
+}
+
+inline const std::array<Nanos, kMaxPacketSize + 1>& Bus::wire_table() const {
   const std::uint32_t baud = port_.baud();
-  if (baud != wire_baud_) {
-    // A 64-bit division per size once per rate, instead of several per transaction.
-    for (std::size_t n = 0; n < wire_.size(); ++n) wire_[n] = hal::wire_time(n, baud);
-    wire_baud_ = baud;
-  }
-  return bytes < wire_.size() ? wire_[bytes] : hal::wire_time(bytes, baud);
+  if (baud != wire_baud_) make_wire_table(baud);
+  return wire_;
+}
+
+Nanos Bus::wire(std::size_t bytes) const {
+  const auto& table = wire_table();
+  return bytes < table.size() ? table[bytes] : hal::wire_time(bytes, wire_baud_);
 }
 
 Nanos Bus::reply_floor(std::uint8_t id, std::size_t instruction_bytes,
@@ -113,19 +126,16 @@ Nanos Bus::reply_floor(std::uint8_t id, std::size_t instruction_bytes,
   return t;
 }
 
-Nanos Bus::allowance() const {
-  Nanos a = options_.reply_margin + options_.os_latency;
+inline void Bus::update_allowance() {
+  Nanos a = margins_;
   if (estimated_) a = std::max(a, Nanos{srtt_ + 4 * rttvar_});
   // Doubling past the cap changes nothing; the shift is bounded so it cannot overflow.
-  return a * (std::int64_t{1} << std::min(backoff_, kMaxBackoff));
+  allowance_ = a * (std::int64_t{1} << std::min(backoff_, kMaxBackoff));
 }
 
 Nanos Bus::reply_timeout(std::uint8_t id, std::size_t instruction_bytes,
                          std::size_t reply_bytes) const {
-  const Nanos floor = reply_floor(id, instruction_bytes, reply_bytes);
-  const Nanos margins = options_.reply_margin + options_.os_latency;
-  const Nanos adaptive = floor - margins + allowance();
-  return std::max(floor, std::min(adaptive, kMaxDeadline));
+  return deadline_from(reply_floor(id, instruction_bytes, reply_bytes) - margins_);
 }
 
 LinkTiming Bus::link_timing() const {
@@ -142,31 +152,38 @@ LinkTiming Bus::link_timing() const {
   return t;
 }
 
-void Bus::add_sample(Nanos latency, bool late) {
+inline void Bus::add_sample(Nanos latency, bool late) {
   const std::int64_t r = std::max<std::int64_t>(latency.count(), 0);
   if (!estimated_) {  // RFC 6298 2.2
     srtt_ = r;
     rttvar_ = r / 2;
     estimated_ = true;
-  } else {  // 2.3: beta = 1/4, alpha = 1/8
-    const std::int64_t dev = r > srtt_ ? r - srtt_ : srtt_ - r;
-    rttvar_ = rttvar_ - rttvar_ / 4 + dev / 4;
-    srtt_ = srtt_ - srtt_ / 8 + r / 8;
+  } else {  // 2.3: beta = 1/4, alpha = 1/8 (every term is >= 0: shifts, not divisions)
+    const auto u = static_cast<std::uint64_t>(r);
+    auto srtt = static_cast<std::uint64_t>(srtt_);
+    auto rttvar = static_cast<std::uint64_t>(rttvar_);
+    const std::uint64_t dev = u > srtt ? u - srtt : srtt - u;
+    rttvar = rttvar - (rttvar >> 2U) + (dev >> 2U);
+    srtt = srtt - (srtt >> 3U) + (u >> 3U);
+    rttvar_ = static_cast<std::int64_t>(rttvar);
+    srtt_ = static_cast<std::int64_t>(srtt);
   }
   // The recent longest latency: it decays by 1/256 a sample (a half-life of ~180 samples).
-  ceiling_ = std::max(r, ceiling_ - ceiling_ / 256);
+  ceiling_ = std::max(r, ceiling_ - (ceiling_ >> 8U));
   backoff_ = 0;  // a fresh sample replaces the backed-off deadline (5.7)
+  update_allowance();
   histogram_.add(Nanos{r});
   if (late) ++late_samples_;
 }
 
-void Bus::arm_quiet(std::uint8_t id, std::size_t request_bytes, std::size_t reply_params,
+// Failure paths are kept out of the exchange's straight line (gnu::cold, never inlined).
+[[gnu::cold]] void Bus::arm_quiet(std::uint8_t id, std::size_t request_bytes, std::size_t reply_params,
                     Nanos send_end, bool sampleable, Nanos at_least) {
   quiet_ =
       Quiet{true, sampleable, clock_.now(), send_end, at_least, id, request_bytes, reply_params};
 }
 
-BusResult Bus::quiet_wait() {
+[[gnu::cold]] BusResult Bus::quiet_wait() {
   quiet_.pending = false;
   ++stats_.quiet_waits;
   const std::size_t reply_bytes = kPacketOverhead + quiet_.reply_params;
@@ -223,24 +240,26 @@ BusResult Bus::quiet_wait() {
     } else {
       // Later than the deadline but not a clean sample: back off (RFC 6298 5.5) until one is.
       backoff_ = std::min(backoff_ + 1, kMaxBackoff);
+      update_allowance();
     }
   }
   if (auto s = port_.flush_input(); !s) return port_failure(s.error());
   return Reply{};
 }
 
-BusResult Bus::refuse() {
+[[gnu::cold]] BusResult Bus::refuse() {
   ++stats_.refused;
   return fail(BusError::kRefused);
 }
 
-BusResult Bus::port_failure(hal::SerialError e) {
+[[gnu::cold]] BusResult Bus::port_failure(hal::SerialError e) {
   last_port_error_ = e;
   ++stats_.port_errors;
   return fail(BusError::kPort);
 }
 
-BusResult Bus::send(const Packet& packet) {
+// The exchange's straight line is inlined into transact() (one call per request).
+[[gnu::always_inline]] inline BusResult Bus::send(const Packet& packet) {
   // A pin that switches no line driver (an auto-direction adapter) is not called at all.
   if (switches_) {
     if (auto s = pin_.set(hal::Direction::kTx); !s) return fail(BusError::kPin);
@@ -279,7 +298,9 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   return Reply{};
 }
 
-BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, bool may_sample) {
+[[gnu::always_inline]] inline BusResult Bus::transact_once(const Packet& packet,
+                                                           std::span<std::uint8_t> out,
+                                                           bool may_sample) {
   const std::uint8_t id = packet.id();
   const bool want_reply = expects_reply(id, packet.instruction());
   if (quiet_.pending) {
@@ -295,10 +316,16 @@ BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, 
   if (auto r = send(packet); !r) return r;
   if (!want_reply && !options_.echo) return Reply{};
 
-  const Nanos send_end = std::max(clock_.now(), t0 + wire(packet.size));
+  // The deadline's parts, each looked up once (one baud() call per exchange).
+  const auto& wire_ns = wire_table();
+  const Nanos request_wire = wire_ns[packet.size];
+  const Nanos send_end = std::max(clock_.now(), t0 + request_wire);
   last_send_end_ = send_end;
   const std::size_t reply_bytes = want_reply ? kPacketOverhead + out.size() : 0;
-  const Nanos deadline = t0 + reply_timeout(id, packet.size, reply_bytes);
+  // Everything the reply needs besides the wire: the servo's delay and the reply's own bytes.
+  const Nanos reply_part =
+      want_reply ? servos_[id].return_delay + wire_ns[reply_bytes] : Nanos{0};
+  const Nanos deadline = t0 + deadline_from(request_wire + reply_part);
   std::size_t pending = 0;
   if (options_.echo) {
     if (auto r = consume_echo(packet, deadline, pending); !r) {
@@ -323,12 +350,12 @@ BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, 
       ++stats_.wrong_lengths;
       bad_length = true;
     } else {
-      std::copy_n(sp.param_bytes.begin(), out.size(), out.begin());
+      std::copy_n(sp.param_data, out.size(), out.begin());
       reply = Reply{sp.error, true};
       got = Got::kGood;
     }
   };
-  parser_.feed(std::span<const std::uint8_t>(rx_).first(pending), on_packet);
+  if (pending != 0) parser_.feed(std::span<const std::uint8_t>(rx_).first(pending), on_packet);
   while (got == Got::kNothing) {
     const auto n = port_.read(rx_, deadline);
     if (!n) return port_failure(n.error());
@@ -339,11 +366,7 @@ BusResult Bus::transact_once(const Packet& packet, std::span<std::uint8_t> out, 
   stats_.checksum_errors += parser_.stats().checksum_errors - checksum_before;
   if (got == Got::kGood) {
     ++stats_.packets_received;
-    if (may_sample) {
-      add_sample(clock_.now() - send_end - wire(reply_bytes) -
-                     std::chrono::microseconds{return_delay_us(id)},
-                 false);
-    }
+    if (may_sample) add_sample(clock_.now() - send_end - reply_part, false);
     return reply;
   }
   // Whatever this exchange's reply was, it may still be coming.
@@ -579,7 +602,8 @@ BusResult Bus::reset(std::uint8_t id) {
   auto r = transact(tx_, {}, false);
   if (r) {
     const ServoAssumptions factory{options_.default_status_return_level,
-                                   options_.default_return_delay_us};
+                                   options_.default_return_delay_us,
+                                   std::chrono::microseconds{options_.default_return_delay_us}};
     if (id == kBroadcastId) {
       servos_.fill(factory);
     } else if (id <= kMaxId) {

@@ -80,15 +80,6 @@ EncodeStatus encode_ping(Packet& out, std::uint8_t id) {
   return simple(out, id, Instruction::kPing);
 }
 
-EncodeStatus encode_read(Packet& out, std::uint8_t id, std::uint8_t address, std::uint8_t count) {
-  if (id > kMaxId) return fail(EncodeError::kBadId);  // broadcast: nobody would reply
-  if (count == 0) return fail(EncodeError::kBadLength);
-  Writer w(out, id, Instruction::kRead, 2);
-  w.put(address);
-  w.put(count);
-  w.finish();
-  return {};
-}
 
 EncodeStatus encode_write(Packet& out, std::uint8_t id, std::uint8_t address,
                           std::span<const std::uint8_t> data) {

@@ -5,6 +5,7 @@
 // lines is not worth a dependency. Result<T, E> holds either a T or an E; Result<void, E> is a
 // status. Both are [[nodiscard]] so an ignored error is a compile warning (an error in CI).
 #include <cassert>
+#include <cstddef>
 #include <type_traits>
 #include <utility>
 #include <variant>
@@ -35,20 +36,23 @@ class [[nodiscard]] Result {
   [[nodiscard]] constexpr bool has_value() const { return v_.index() == 0; }
   constexpr explicit operator bool() const { return has_value(); }
 
+  // Unchecked in a release build, as std::expected's operator* is: asking a Result for what it
+  // does not hold is a bug (the assert catches it in debug and sanitizer builds), and the
+  // check std::get would add costs a branch and a throw path on every access in the loop.
   constexpr T& value() & {
-    assert(has_value());
+    holds(0);
     return std::get<0>(v_);
   }
   constexpr const T& value() const& {
-    assert(has_value());
+    holds(0);
     return std::get<0>(v_);
   }
   constexpr T&& value() && {
-    assert(has_value());
+    holds(0);
     return std::get<0>(std::move(v_));
   }
   constexpr const E& error() const {
-    assert(!has_value());
+    holds(1);
     return std::get<1>(v_);
   }
   constexpr T value_or(T fallback) const { return has_value() ? std::get<0>(v_) : fallback; }
@@ -59,6 +63,12 @@ class [[nodiscard]] Result {
   constexpr const T& operator*() const& { return value(); }
 
  private:
+  // Tells the compiler which alternative is held, so std::get needs no check.
+  constexpr void holds(std::size_t index) const {
+    assert(v_.index() == index);
+    if (v_.index() != index) __builtin_unreachable();
+  }
+
   std::variant<T, E> v_;
 };
 

@@ -12,6 +12,7 @@
 // 1 Mbps with factory settings, ~0.6 ms with return delay 0, never tens of milliseconds.
 //
 // Not thread-safe: one Bus per port, used from one thread (the control loop).
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -199,6 +200,7 @@ class Bus {
   struct ServoAssumptions {
     std::uint8_t status_return_level;
     std::uint32_t return_delay_us;
+    hal::Nanos return_delay{0};  // the same, in the clock's unit
     bool guarded = false;
     std::uint16_t goal_min = 0;
     std::uint16_t goal_max = 1023;
@@ -218,10 +220,22 @@ class Bus {
   void arm_quiet(std::uint8_t id, std::size_t request_bytes, std::size_t reply_params,
                  hal::Nanos send_end, bool sampleable, hal::Nanos at_least);
   void add_sample(hal::Nanos latency, bool late);
-  [[nodiscard]] hal::Nanos allowance() const;
+  // max(reply_margin + os_latency, srtt + 4 rttvar) << backoff: kept in allowance_, made again
+  // whenever the estimate or the backoff changes (not per deadline).
+  void update_allowance();
+  [[nodiscard]] hal::Nanos allowance() const { return allowance_; }
+  // The deadline's length beyond `base` (wire times and return delay): the floor's margins or
+  // the learnt allowance, capped (see reply_timeout()).
+  [[nodiscard]] hal::Nanos deadline_from(hal::Nanos base) const {
+    const hal::Nanos floor = base + margins_;
+    return std::max(floor, std::min(base + allowance_, kMaxDeadline));
+  }
   BusResult send(const Packet& packet);
   // hal::wire_time(bytes, port_.baud()), from a table made once per rate.
   [[nodiscard]] hal::Nanos wire(std::size_t bytes) const;
+  // The table for the port's current rate (one port_.baud() call): index 0..kMaxPacketSize.
+  const std::array<hal::Nanos, kMaxPacketSize + 1>& wire_table() const;
+  void make_wire_table(std::uint32_t baud) const;
   // Verifies the echo of `packet`, then returns any bytes after it in rx_[0..*extra).
   BusResult consume_echo(const Packet& packet, hal::Nanos deadline, std::size_t& extra);
   BusResult port_failure(hal::SerialError e);
@@ -252,6 +266,8 @@ class Bus {
   std::int64_t rttvar_ = 0;
   std::int64_t ceiling_ = 0;
   int backoff_ = 0;
+  hal::Nanos margins_{0};    // options_.reply_margin + options_.os_latency
+  hal::Nanos allowance_{0};  // see update_allowance()
   std::uint64_t late_samples_ = 0;
   LatencyHistogram histogram_{};
   hal::Nanos last_send_end_{0};

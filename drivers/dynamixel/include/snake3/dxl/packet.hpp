@@ -52,8 +52,15 @@ using Encoded = Result<Packet, EncodeError>;
 
 // ~(sum of `body`) & 0xFF, body = ID .. last parameter.
 [[nodiscard]] constexpr std::uint8_t checksum(std::span<const std::uint8_t> body) {
+  // Four bytes a step (a status packet's body is 3..53 bytes: the vectorised form of the plain
+  // loop spends more on its set-up than on the sum).
   unsigned sum = 0;
-  for (auto b : body) sum += b;
+  const std::size_t n = body.size();
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    sum += unsigned{body[i]} + body[i + 1] + body[i + 2] + body[i + 3];
+  }
+  for (; i < n; ++i) sum += body[i];
   return static_cast<std::uint8_t>(~sum & 0xFFU);
 }
 
@@ -82,8 +89,25 @@ struct SyncEntry {
                                         std::span<const SyncEntry> entries);
 
 [[nodiscard]] EncodeStatus encode_ping(Packet& out, std::uint8_t id);
-[[nodiscard]] EncodeStatus encode_read(Packet& out, std::uint8_t id, std::uint8_t address,
-                                       std::uint8_t count);
+// Every loop transaction is one of these: inline, its 8 bytes written directly.
+[[nodiscard]] inline EncodeStatus encode_read(Packet& out, std::uint8_t id, std::uint8_t address,
+                                              std::uint8_t count) {
+  if (id > kMaxId) return fail(EncodeError::kBadId);  // broadcast: nobody would reply
+  if (count == 0) return fail(EncodeError::kBadLength);
+  constexpr unsigned kLen = 4;  // 2 parameters + 2
+  constexpr auto kInst = static_cast<unsigned>(Instruction::kRead);
+  auto& b = out.bytes;
+  b[0] = kHeaderByte;
+  b[1] = kHeaderByte;
+  b[2] = id;
+  b[3] = kLen;
+  b[4] = kInst;
+  b[5] = address;
+  b[6] = count;
+  b[7] = static_cast<std::uint8_t>(~(id + kLen + kInst + address + count) & 0xFFU);
+  out.size = 8;
+  return {};
+}
 [[nodiscard]] EncodeStatus encode_write(Packet& out, std::uint8_t id, std::uint8_t address,
                                         std::span<const std::uint8_t> data);
 [[nodiscard]] EncodeStatus encode_reg_write(Packet& out, std::uint8_t id, std::uint8_t address,

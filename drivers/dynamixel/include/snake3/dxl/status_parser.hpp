@@ -24,15 +24,16 @@ namespace snake3::dxl {
 // A status packet can carry at most the whole control table (a READ of 50 bytes).
 inline constexpr std::size_t kMaxStatusParams = kAx12TableSize;
 
+// A packet as delivered to the callback. Its parameters are not copied: `param_data` points
+// into the bytes fed (or into the parser's own buffer for a packet fed across chunks), valid
+// only during the callback.
 struct StatusPacket {
   std::uint8_t id = 0;
   ErrorBits error{};
-  std::array<std::uint8_t, kMaxStatusParams> param_bytes{};
   std::uint8_t param_count = 0;
+  const std::uint8_t* param_data = nullptr;
 
-  [[nodiscard]] std::span<const std::uint8_t> params() const {
-    return {param_bytes.data(), param_count};
-  }
+  [[nodiscard]] std::span<const std::uint8_t> params() const { return {param_data, param_count}; }
   // Wire size of this packet.
   [[nodiscard]] std::size_t wire_size() const { return kPacketOverhead + param_count; }
 };
@@ -119,7 +120,7 @@ class StatusParser {
     packet_.id = p[2];
     packet_.error = ErrorBits{p[4]};
     packet_.param_count = static_cast<std::uint8_t>(p[3] - 2);
-    std::copy_n(p + 5, packet_.param_count, packet_.param_bytes.begin());
+    packet_.param_data = p + 5;
     ++stats_.packets;
   }
 
