@@ -1,6 +1,7 @@
 #include "snake3/dxl/bus.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/units.hpp"
@@ -8,6 +9,28 @@
 namespace snake3::dxl {
 
 using hal::Nanos;
+
+namespace {
+
+// A reply's parameters into the caller's buffer: a READ's 1..8 bytes (every loop read) as two
+// overlapping fixed-size copies, which compile to a few moves, not a call.
+void copy_params(std::span<std::uint8_t> out, const std::uint8_t* from) {
+  const std::size_t n = out.size();
+  std::uint8_t* to = out.data();
+  if (n >= 4 && n <= 8) {
+    std::memcpy(to, from, 4);
+    std::memcpy(to + n - 4, from + n - 4, 4);
+  } else if (n >= 2 && n < 4) {
+    std::memcpy(to, from, 2);
+    std::memcpy(to + n - 2, from + n - 2, 2);
+  } else if (n == 1) {
+    to[0] = from[0];
+  } else {
+    std::memcpy(to, from, n);
+  }
+}
+
+}  // namespace
 
 std::string_view to_string(BusError e) {
   switch (e) {
@@ -152,7 +175,7 @@ LinkTiming Bus::link_timing() const {
   return t;
 }
 
-inline void Bus::add_sample(Nanos latency, bool late) {
+[[gnu::always_inline]] inline void Bus::add_sample(Nanos latency, bool late) {
   const std::int64_t r = std::max<std::int64_t>(latency.count(), 0);
   if (!estimated_) {  // RFC 6298 2.2
     srtt_ = r;
@@ -350,7 +373,7 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
       ++stats_.wrong_lengths;
       bad_length = true;
     } else {
-      std::copy_n(sp.param_data, out.size(), out.begin());
+      copy_params(out, sp.param_data);
       reply = Reply{sp.error, true};
       got = Got::kGood;
     }

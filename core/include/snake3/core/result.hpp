@@ -24,6 +24,19 @@ template <class E>
   return Unexpected<E>{std::move(e)};
 }
 
+namespace detail {
+// A Result of small, trivially copyable parts (a byte count and an error code, a servo's reply
+// and a bus error: every Result of the control loop) keeps both parts side by side with a
+// flag, not in a std::variant. GCC splits such a struct into registers; a variant it builds in
+// memory and reloads with wider loads than the stores that wrote its index byte, and that
+// reload stalls (no store-to-load forwarding) on every call that returns one.
+template <class T, class E>
+inline constexpr bool kPlainResult =
+    std::is_trivially_copyable_v<T> && std::is_trivially_copyable_v<E> &&
+    std::is_default_constructible_v<T> && std::is_default_constructible_v<E> &&
+    sizeof(T) + sizeof(E) <= 16;
+}  // namespace detail
+
 template <class T, class E>
 class [[nodiscard]] Result {
  public:
@@ -70,6 +83,48 @@ class [[nodiscard]] Result {
   }
 
   std::variant<T, E> v_;
+};
+
+template <class T, class E>
+  requires(!std::is_void_v<T>) && detail::kPlainResult<T, E>
+class [[nodiscard]] Result<T, E> {
+ public:
+  using value_type = T;
+  using error_type = E;
+
+  constexpr Result(T value) : value_(value), ok_(true) {}    // NOLINT
+  constexpr Result(Unexpected<E> e) : error_(e.error) {}  // NOLINT
+
+  [[nodiscard]] constexpr bool has_value() const { return ok_; }
+  constexpr explicit operator bool() const { return ok_; }
+
+  constexpr T& value() & {
+    assert(ok_);
+    return value_;
+  }
+  constexpr const T& value() const& {
+    assert(ok_);
+    return value_;
+  }
+  constexpr T&& value() && {
+    assert(ok_);
+    return std::move(value_);
+  }
+  constexpr const E& error() const {
+    assert(!ok_);
+    return error_;
+  }
+  constexpr T value_or(T fallback) const { return ok_ ? value_ : fallback; }
+
+  constexpr T* operator->() { return &value(); }
+  constexpr const T* operator->() const { return &value(); }
+  constexpr T& operator*() & { return value(); }
+  constexpr const T& operator*() const& { return value(); }
+
+ private:
+  T value_{};
+  E error_{};
+  bool ok_ = false;
 };
 
 template <class E>

@@ -104,6 +104,7 @@ class SerialPort {
     return open_impl(path, baud);
   }
   void close() {
+    usable_ = false;
     if (is_open()) close_impl();
     disconnected_ = false;
   }
@@ -168,18 +169,27 @@ class SerialPort {
   virtual SerialStatus drain_output_impl() = 0;
 
   // For backends: the device went away; every call fails so until close().
-  void mark_disconnected() { disconnected_ = true; }
+  void mark_disconnected() {
+    disconnected_ = true;
+    usable_ = false;
+  }
   // For backends, in open_impl: what was found, and why an open failed.
   void set_info(PortInfo info) { info_ = std::move(info); }
   void set_open_error(std::string why) { open_error_ = std::move(why); }
 
  private:
+  // The state is asked of the backend (is_open(), a virtual call) until it is found usable, and
+  // then remembered until close() or mark_disconnected(): a transaction makes four of these
+  // calls. (A backend's fd is closed only by close_impl, which only close() calls.)
   [[nodiscard]] SerialStatus usable() const {
+    if (usable_) return {};
     if (!is_open()) return fail(SerialError::kNotOpen);
     if (disconnected_) return fail(SerialError::kDisconnected);
+    usable_ = true;
     return {};
   }
 
+  mutable bool usable_ = false;
   bool disconnected_ = false;
   PortInfo info_;
   std::string open_error_;

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string_view>
 
@@ -96,15 +97,12 @@ struct SyncEntry {
   if (count == 0) return fail(EncodeError::kBadLength);
   constexpr unsigned kLen = 4;  // 2 parameters + 2
   constexpr auto kInst = static_cast<unsigned>(Instruction::kRead);
-  auto& b = out.bytes;
-  b[0] = kHeaderByte;
-  b[1] = kHeaderByte;
-  b[2] = id;
-  b[3] = kLen;
-  b[4] = kInst;
-  b[5] = address;
-  b[6] = count;
-  b[7] = static_cast<std::uint8_t>(~(id + kLen + kInst + address + count) & 0xFFU);
+  // Made in a register and stored at once: a port that reads the packet with wide loads then
+  // finds it in one store (eight byte stores cannot be forwarded to one 8-byte load).
+  const std::array<std::uint8_t, 8> b{
+      kHeaderByte, kHeaderByte, id, kLen, kInst, address, count,
+      static_cast<std::uint8_t>(~(id + kLen + kInst + address + count) & 0xFFU)};
+  std::memcpy(out.bytes.data(), b.data(), b.size());
   out.size = 8;
   return {};
 }
