@@ -67,11 +67,13 @@ EncodeStatus write_like(Packet& p, std::uint8_t id, Instruction inst, std::uint8
 }
 
 // The packet-returning form of an encoder.
+// The packet is encoded where the result holds it, and that one result is returned (named
+// return value: no 259-byte copy on the way out).
 template <class F>
 Encoded returned(F&& encode) {
-  Packet p;
-  if (auto s = encode(p); !s) return fail(s.error());
-  return p;
+  Encoded r{Packet{}};
+  if (auto s = encode(*r); !s) r = fail(s.error());
+  return r;
 }
 
 }  // namespace
