@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <cstring>
 #include <deque>
 #include <functional>
 #include <optional>
@@ -116,12 +115,6 @@ class InMemoryServoPort final : public hal::SerialPort {
     ++count_;
     if (bytes.size() < 6 || bytes[2] != 1) return bytes.size();
     if (drop_every != 0 && count_ % drop_every == 0) return bytes.size();
-    // The same request as the last answered one has the same answer (a servo's table that
-    // never changes): kept, so that the benchmarks time the master, not this double.
-    if (bytes.size() == last_request_size_ && same_as_last(bytes)) {
-      size_ = last_reply_size_;
-      return bytes.size();
-    }
     std::uint8_t n = 0;
     reply_[0] = 0xFF;
     reply_[1] = 0xFF;
@@ -137,10 +130,6 @@ class InMemoryServoPort final : public hal::SerialPort {
     for (std::size_t i = 2; i < 5U + n; ++i) sum += reply_[i];
     reply_[5U + n] = static_cast<std::uint8_t>(~sum & 0xFFU);
     size_ = 6U + n;
-    last_reply_size_ = size_;
-    last_request_size_ = std::min(bytes.size(), last_request_.size());
-    std::copy_n(bytes.begin(), last_request_size_, last_request_.begin());
-    if (bytes.size() > last_request_.size()) last_request_size_ = 0;  // too long to keep
     return bytes.size();
   }
 
@@ -165,20 +154,6 @@ class InMemoryServoPort final : public hal::SerialPort {
   std::array<std::uint8_t, 64> reply_{};
   std::size_t size_ = 0;
   unsigned count_ = 0;
-  [[nodiscard]] bool same_as_last(std::span<const std::uint8_t> bytes) const {
-    if (bytes.size() == 8) {  // a READ: one 8-byte compare
-      std::uint64_t a = 0;
-      std::uint64_t b = 0;
-      std::memcpy(&a, bytes.data(), 8);
-      std::memcpy(&b, last_request_.data(), 8);
-      return a == b;
-    }
-    return std::equal(bytes.begin(), bytes.end(), last_request_.begin());
-  }
-
-  std::array<std::uint8_t, 16> last_request_{};
-  std::size_t last_request_size_ = 0;  // 0: none kept
-  std::size_t last_reply_size_ = 0;
 };
 
 // A status packet: FF FF id LEN err params.. CK.

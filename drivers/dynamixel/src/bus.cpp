@@ -200,8 +200,9 @@ LinkTiming Bus::link_timing() const {
 }
 
 // Failure paths are kept out of the exchange's straight line (gnu::cold, never inlined).
-[[gnu::cold]] void Bus::arm_quiet(std::uint8_t id, std::size_t request_bytes, std::size_t reply_params,
-                    Nanos send_end, bool sampleable, Nanos at_least) {
+[[gnu::cold]] void Bus::arm_quiet(std::uint8_t id, std::size_t request_bytes,
+                                  std::size_t reply_params, Nanos send_end, bool sampleable,
+                                  Nanos at_least) {
   quiet_ =
       Quiet{true, sampleable, clock_.now(), send_end, at_least, id, request_bytes, reply_params};
 }
@@ -346,8 +347,7 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   last_send_end_ = send_end;
   const std::size_t reply_bytes = want_reply ? kPacketOverhead + out.size() : 0;
   // Everything the reply needs besides the wire: the servo's delay and the reply's own bytes.
-  const Nanos reply_part =
-      want_reply ? servos_[id].return_delay + wire_ns[reply_bytes] : Nanos{0};
+  const Nanos reply_part = want_reply ? servos_[id].return_delay + wire_ns[reply_bytes] : Nanos{0};
   const Nanos deadline = t0 + deadline_from(request_wire + reply_part);
   std::size_t pending = 0;
   if (options_.echo) {

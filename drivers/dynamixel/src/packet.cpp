@@ -82,7 +82,6 @@ EncodeStatus encode_ping(Packet& out, std::uint8_t id) {
   return simple(out, id, Instruction::kPing);
 }
 
-
 EncodeStatus encode_write(Packet& out, std::uint8_t id, std::uint8_t address,
                           std::span<const std::uint8_t> data) {
   return write_like(out, id, Instruction::kWrite, address, data);

@@ -31,13 +31,17 @@ namespace detail {
 // memory and reloads with wider loads than the stores that wrote its index byte, and that
 // reload stalls (no store-to-load forwarding) on every call that returns one.
 template <class T, class E>
-inline constexpr bool kPlainResult =
-    std::is_trivially_copyable_v<T> && std::is_trivially_copyable_v<E> &&
-    std::is_default_constructible_v<T> && std::is_default_constructible_v<E> &&
-    sizeof(T) + sizeof(E) <= 16;
+struct PlainResult
+    : std::bool_constant<(std::is_trivially_copyable_v<T> && std::is_trivially_copyable_v<E> &&
+                          std::is_default_constructible_v<T> &&
+                          std::is_default_constructible_v<E> && sizeof(T) + sizeof(E) <= 16)> {};
+template <class E>
+struct PlainResult<void, E> : std::false_type {};
+template <class T, class E>
+inline constexpr bool kPlainResult = PlainResult<T, E>::value;
 }  // namespace detail
 
-template <class T, class E>
+template <class T, class E, bool Plain = detail::kPlainResult<T, E>>
 class [[nodiscard]] Result {
  public:
   using value_type = T;
@@ -86,14 +90,13 @@ class [[nodiscard]] Result {
 };
 
 template <class T, class E>
-  requires(!std::is_void_v<T>) && detail::kPlainResult<T, E>
-class [[nodiscard]] Result<T, E> {
+class [[nodiscard]] Result<T, E, true> {
  public:
   using value_type = T;
   using error_type = E;
 
-  constexpr Result(T value) : value_(value), ok_(true) {}    // NOLINT
-  constexpr Result(Unexpected<E> e) : error_(e.error) {}  // NOLINT
+  constexpr Result(T value) : value_(value), ok_(true) {}  // NOLINT
+  constexpr Result(Unexpected<E> e) : error_(e.error) {}   // NOLINT
 
   [[nodiscard]] constexpr bool has_value() const { return ok_; }
   constexpr explicit operator bool() const { return ok_; }
@@ -128,7 +131,7 @@ class [[nodiscard]] Result<T, E> {
 };
 
 template <class E>
-class [[nodiscard]] Result<void, E> {
+class [[nodiscard]] Result<void, E, false> {
  public:
   using value_type = void;
   using error_type = E;

@@ -100,8 +100,10 @@ struct SyncEntry {
   // Made in a register and stored at once: a port that reads the packet with wide loads then
   // finds it in one store (eight byte stores cannot be forwarded to one 8-byte load).
   const std::array<std::uint8_t, 8> b{
-      kHeaderByte, kHeaderByte, id, kLen, kInst, address, count,
-      static_cast<std::uint8_t>(~(id + kLen + kInst + address + count) & 0xFFU)};
+      kHeaderByte, kHeaderByte,
+      id,          kLen,
+      kInst,       address,
+      count,       static_cast<std::uint8_t>(~(id + kLen + kInst + address + count) & 0xFFU)};
   std::memcpy(out.bytes.data(), b.data(), b.size());
   out.size = 8;
   return {};
