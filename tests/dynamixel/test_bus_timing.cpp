@@ -346,4 +346,24 @@ TEST(BusAllocation, TransactionsRetriesAndQuietWaitsAllocateNothing) {
 }
 
 }  // namespace
+// Every READ size the AX-12 can answer (1..50 bytes) lands in the caller's buffer whole and
+// exactly: the small sizes take the fixed-size copies, the large ones a plain copy, and no byte
+// beyond the buffer is touched.
+TEST(BusRead, EveryReadSizeCopiesExactlyTheReply) {
+  FakeClock clock;
+  testing::InMemoryServoPort port{clock};
+  hal::NoDirectionPin pin;
+  ASSERT_TRUE(port.open("memory", 1'000'000));
+  Bus bus(port, clock, pin);
+  for (std::size_t n = 1; n <= kMaxStatusParams; ++n) {
+    std::array<std::uint8_t, kMaxStatusParams + 2> buf{};
+    buf.fill(0xEE);  // a guard byte before and after the n bytes read
+    const auto r = bus.read(1, 0, std::span<std::uint8_t>(buf).subspan(1, n));
+    ASSERT_TRUE(r) << n;
+    EXPECT_EQ(buf[0], 0xEE) << n;
+    for (std::size_t k = 0; k < n; ++k) EXPECT_EQ(buf[1 + k], 0x10 + k) << n << " byte " << k;
+    EXPECT_EQ(buf[1 + n], 0xEE) << n;
+  }
+}
+
 }  // namespace snake3::dxl

@@ -25,9 +25,9 @@ void copy_params(std::span<std::uint8_t> out, const std::uint8_t* from) {
     std::memcpy(to + n - 2, from + n - 2, 2);
   } else if (n == 1) {
     to[0] = from[0];
-  } else {
+  } else if (n > 8) {
     std::memcpy(to, from, n);
-  }
+  }  // n == 0 (a PING's or a WRITE's status): nothing, and no memcpy of a null buffer
 }
 
 }  // namespace
