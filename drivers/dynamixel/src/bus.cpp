@@ -63,10 +63,7 @@ Bus::Bus(hal::SerialPort& port, hal::Clock& clock, hal::DirectionPin& pin, BusOp
   // jiffy of sleep), so it is skipped unless asked for.
   switches_ = pin_.switches_direction();
   if (switches_) options_.drain_before_rx = true;
-  const ServoAssumptions factory{options_.default_status_return_level,
-                                 options_.default_return_delay_us,
-                                 std::chrono::microseconds{options_.default_return_delay_us}};
-  servos_.fill(factory);
+  servos_.fill({options_.default_status_return_level, options_.default_return_delay_us});
   margins_ = options_.reply_margin + options_.os_latency;
   update_allowance();
 }
@@ -80,14 +77,10 @@ void Bus::set_status_return_level(std::uint8_t id, std::uint8_t level) {
 }
 
 void Bus::set_return_delay(std::uint8_t id, std::uint32_t us) {
-  auto set = [us](ServoAssumptions& s) {
-    s.return_delay_us = us;
-    s.return_delay = std::chrono::microseconds{us};
-  };
   if (id == kBroadcastId) {
-    for (auto& s : servos_) set(s);
+    for (auto& s : servos_) s.return_delay_us = us;
   } else if (id <= kMaxId) {
-    set(servos_[id]);
+    servos_[id].return_delay_us = us;
   }
 }
 
@@ -181,18 +174,13 @@ LinkTiming Bus::link_timing() const {
     srtt_ = r;
     rttvar_ = r / 2;
     estimated_ = true;
-  } else {  // 2.3: beta = 1/4, alpha = 1/8 (every term is >= 0: shifts, not divisions)
-    const auto u = static_cast<std::uint64_t>(r);
-    auto srtt = static_cast<std::uint64_t>(srtt_);
-    auto rttvar = static_cast<std::uint64_t>(rttvar_);
-    const std::uint64_t dev = u > srtt ? u - srtt : srtt - u;
-    rttvar = rttvar - (rttvar >> 2U) + (dev >> 2U);
-    srtt = srtt - (srtt >> 3U) + (u >> 3U);
-    rttvar_ = static_cast<std::int64_t>(rttvar);
-    srtt_ = static_cast<std::int64_t>(srtt);
+  } else {  // 2.3: beta = 1/4, alpha = 1/8
+    const std::int64_t dev = r > srtt_ ? r - srtt_ : srtt_ - r;
+    rttvar_ = rttvar_ - rttvar_ / 4 + dev / 4;
+    srtt_ = srtt_ - srtt_ / 8 + r / 8;
   }
   // The recent longest latency: it decays by 1/256 a sample (a half-life of ~180 samples).
-  ceiling_ = std::max(r, ceiling_ - (ceiling_ >> 8U));
+  ceiling_ = std::max(r, ceiling_ - ceiling_ / 256);
   backoff_ = 0;  // a fresh sample replaces the backed-off deadline (5.7)
   update_allowance();
   histogram_.add(Nanos{r});
@@ -347,7 +335,9 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   last_send_end_ = send_end;
   const std::size_t reply_bytes = want_reply ? kPacketOverhead + out.size() : 0;
   // Everything the reply needs besides the wire: the servo's delay and the reply's own bytes.
-  const Nanos reply_part = want_reply ? servos_[id].return_delay + wire_ns[reply_bytes] : Nanos{0};
+  const Nanos reply_part =
+      want_reply ? std::chrono::microseconds{servos_[id].return_delay_us} + wire_ns[reply_bytes]
+                 : Nanos{0};
   const Nanos deadline = t0 + deadline_from(request_wire + reply_part);
   std::size_t pending = 0;
   if (options_.echo) {
@@ -625,8 +615,7 @@ BusResult Bus::reset(std::uint8_t id) {
   auto r = transact(tx_, {}, false);
   if (r) {
     const ServoAssumptions factory{options_.default_status_return_level,
-                                   options_.default_return_delay_us,
-                                   std::chrono::microseconds{options_.default_return_delay_us}};
+                                   options_.default_return_delay_us};
     if (id == kBroadcastId) {
       servos_.fill(factory);
     } else if (id <= kMaxId) {

@@ -200,7 +200,6 @@ class Bus {
   struct ServoAssumptions {
     std::uint8_t status_return_level;
     std::uint32_t return_delay_us;
-    hal::Nanos return_delay{0};  // the same, in the clock's unit
     bool guarded = false;
     std::uint16_t goal_min = 0;
     std::uint16_t goal_max = 1023;
