@@ -17,9 +17,9 @@
 #include <sstream>
 #include <vector>
 
-namespace snake3::hal::tty {
+#include "custom_baud.hpp"
 
-namespace {
+namespace snake3::hal::tty {
 
 int close_retry(int fd) {
   int r = 0;
@@ -28,6 +28,8 @@ int close_retry(int fd) {
   } while (r < 0 && errno == EINTR);
   return r;
 }
+
+namespace {
 
 bool starts_with(std::string_view s, std::string_view prefix) {
   return s.substr(0, prefix.size()) == prefix;
@@ -211,7 +213,8 @@ PortInfo describe(const std::string& path, int fd, const SystemPaths& sys) {
   info.kind = kind;
   switch (kind) {
     case PortKind::kUsbSerial:
-      return usb_adapter_info(basename_of(resolved(path)), sys);
+      info = usb_adapter_info(basename_of(resolved(path)), sys);
+      break;
     case PortKind::kPseudoTerminal:
       info.note = "another program on this host answers, its replies paced by the host's scheduler";
       break;
@@ -223,7 +226,12 @@ PortInfo describe(const std::string& path, int fd, const SystemPaths& sys) {
       info.note = "neither a UART, a USB adapter nor a pty";
       break;
   }
+  info.driver_baud = line_rate(fd);
   return info;
+}
+
+std::uint32_t line_rate(int fd) {
+  return custom_baud::get(fd);
 }
 
 int lock_holder(const std::string& path, const SystemPaths& sys) {

@@ -27,8 +27,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "snake3/hal/serial_port.hpp"
-#include "snake3/hal/tty_device.hpp"
+#include "snake3/hal/tty_port_base.hpp"
 
 namespace LibSerial {
 class SerialPort;
@@ -36,36 +35,20 @@ class SerialPort;
 
 namespace snake3::hal {
 
-class LibSerialPort final : public SerialPort {
+class LibSerialPort final : public TtyPortBase {
  public:
   // `sys`: where sysfs and procfs are (a test's fake tree).
   explicit LibSerialPort(tty::SystemPaths sys = {});
   ~LibSerialPort() override;
-  LibSerialPort(const LibSerialPort&) = delete;
-  LibSerialPort& operator=(const LibSerialPort&) = delete;
-
-  [[nodiscard]] bool is_open() const override { return fd_ >= 0; }
-  [[nodiscard]] std::uint32_t baud() const override { return baud_; }
-
-  // True when `baud` may be set (a termios constant, or a termios2 rate in range; the driver
-  // may still refuse the latter at open/set_baud, as kBadBaud).
-  [[nodiscard]] static bool supported_baud(std::uint32_t baud);
 
  protected:
   SerialStatus open_impl(std::string_view path, std::uint32_t baud) override;
   void close_impl() override;
-  SerialStatus set_baud_impl(std::uint32_t baud) override;
-  SerialCount write_impl(std::span<const std::uint8_t> bytes) override;
-  SerialCount read_impl(std::span<std::uint8_t> buf, Nanos deadline) override;
-  SerialStatus flush_input_impl() override;
-  SerialStatus drain_output_impl() override;
+  SerialStatus set_constant_rate(speed_t speed) override;
 
  private:
-  tty::SystemPaths sys_;
   std::unique_ptr<LibSerial::SerialPort> port_;
-  int lock_fd_ = -1;  // the descriptor holding the flock; libserial's is fd_
-  int fd_ = -1;
-  std::uint32_t baud_ = 0;
+  int lock_fd_ = -1;  // the descriptor holding the flock; libserial's is fd()
 };
 
 }  // namespace snake3::hal

@@ -88,6 +88,9 @@ struct PortInfo {
   PortKind kind = PortKind::kSimulated;
   Nanos extra_latency{0};
   std::string note;
+  // The output rate the tty driver reports back after the rate was set (termios2 c_ospeed):
+  // the rate its divisor was computed for; 0 when it cannot be read (qemu-user, a test port).
+  std::uint32_t driver_baud = 0;
 };
 
 class SerialPort {

@@ -26,38 +26,22 @@
 #include <cstdint>
 #include <utility>
 
-#include "snake3/hal/serial_port.hpp"
-#include "snake3/hal/tty_device.hpp"
+#include "snake3/hal/tty_port_base.hpp"
 
 namespace snake3::hal {
 
-class TermiosPort final : public SerialPort {
+class TermiosPort final : public TtyPortBase {
  public:
   // `sys`: where sysfs and procfs are (a test's fake tree).
-  explicit TermiosPort(tty::SystemPaths sys = {}) : sys_(std::move(sys)) {}
+  explicit TermiosPort(tty::SystemPaths sys = {}) : TtyPortBase(std::move(sys)) {}
   ~TermiosPort() override;
-  TermiosPort(const TermiosPort&) = delete;
-  TermiosPort& operator=(const TermiosPort&) = delete;
-
-  [[nodiscard]] bool is_open() const override { return fd_ >= 0; }
-  [[nodiscard]] std::uint32_t baud() const override { return baud_; }
-
-  // True when `baud` can be set on a termios port.
-  [[nodiscard]] static bool supported_baud(std::uint32_t baud);
 
  protected:
   SerialStatus open_impl(std::string_view path, std::uint32_t baud) override;
   void close_impl() override;
-  SerialStatus set_baud_impl(std::uint32_t baud) override;
-  SerialCount write_impl(std::span<const std::uint8_t> bytes) override;
-  SerialCount read_impl(std::span<std::uint8_t> buf, Nanos deadline) override;
-  SerialStatus flush_input_impl() override;
-  SerialStatus drain_output_impl() override;
+  SerialStatus set_constant_rate(speed_t speed) override;
 
  private:
-  tty::SystemPaths sys_;
-  int fd_ = -1;
-  std::uint32_t baud_ = 0;
   termios saved_{};  // the device's settings before open(), put back by close()
 };
 

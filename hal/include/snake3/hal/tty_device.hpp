@@ -15,6 +15,7 @@
 // when the file is writable; otherwise the timer is reported as extra latency, with how to
 // lower it. Where sysfs and procfs are is injectable, so tests can build a fake tree.
 #include <chrono>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -51,6 +52,14 @@ inline constexpr std::chrono::milliseconds kLatencyTimerTarget{1};
 
 // The USB adapter part of describe(): the latency timer of tty `name` ("ttyUSB0") in sysfs.
 [[nodiscard]] PortInfo usb_adapter_info(std::string_view name, const SystemPaths& sys);
+
+// close(2), retried on EINTR; returns its result.
+int close_retry(int fd);
+
+// The output rate the tty open as `fd` holds, as its driver reports it (termios2 c_ospeed): for
+// a UART, the rate its divisor was computed for; for a pty, what its other end last set. 0 when
+// it cannot be read (qemu-user does not translate termios2).
+[[nodiscard]] std::uint32_t line_rate(int fd);
 
 // The PID holding a flock on the file at `path` per /proc/locks (by device and inode), or 0
 // when none is listed (or it cannot be read).
