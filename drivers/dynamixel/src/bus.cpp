@@ -1,6 +1,7 @@
 #include "snake3/dxl/bus.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 
 #include "snake3/dxl/control_table.hpp"
@@ -52,6 +53,8 @@ std::string_view to_string(BusError e) {
       return "direction pin error";
     case BusError::kRefused:
       return "refused before sending";
+    case BusError::kNoTime:
+      return "not finished (no time left before its limit)";
   }
   return "unknown bus error";
 }
@@ -101,6 +104,15 @@ void Bus::set_goal_limits(std::uint8_t id, std::uint16_t min_units, std::uint16_
 
 void Bus::clear_goal_limits(std::uint8_t id) {
   if (id <= kMaxId) servos_[id].guarded = false;
+}
+
+void Bus::set_goal_rate_limit(std::uint8_t id, std::uint32_t max_units_per_s,
+                              std::uint16_t slack_units) {
+  if (id > kMaxId) return;
+  auto& s = servos_[id];
+  s.rate_units_per_s = std::min(max_units_per_s, kMaxGoalRate);
+  s.rate_slack = slack_units;
+  s.goal_known = false;
 }
 
 bool Bus::expects_reply(std::uint8_t id, Instruction instruction) const {
@@ -195,7 +207,7 @@ LinkTiming Bus::link_timing() const {
       Quiet{true, sampleable, clock_.now(), send_end, at_least, id, request_bytes, reply_params};
 }
 
-[[gnu::cold]] BusResult Bus::quiet_wait() {
+[[gnu::cold]] BusResult Bus::quiet_wait(Nanos cut) {
   quiet_.pending = false;
   ++stats_.quiet_waits;
   const std::size_t reply_bytes = kPacketOverhead + quiet_.reply_params;
@@ -234,16 +246,25 @@ LinkTiming Bus::link_timing() const {
       span = quiet_for();
     }
   };
+  bool cut_short = false;
   for (;;) {
-    const Nanos until = std::min(last + span, give_up);
+    const Nanos quiet_at = std::min(last + span, give_up);
+    const Nanos until = std::min(quiet_at, cut);
     const auto n = port_.read(rx_, until);
     if (!n) return port_failure(n.error());
-    if (*n == 0) break;
+    if (*n == 0) {
+      cut_short = until < quiet_at;
+      break;
+    }
     last = clock_.now();
     stats_.bytes_received += *n;
     stats_.late_bytes += *n;
     parser_.feed(std::span<const std::uint8_t>(rx_).first(*n), on_packet);
     if (hal::reached(last, give_up)) break;
+    if (hal::reached(last, cut)) {
+      cut_short = true;
+      break;
+    }
   }
   parser_.reset();
   if (heard) {
@@ -255,8 +276,24 @@ LinkTiming Bus::link_timing() const {
       update_allowance();
     }
   }
+  if (cut_short) {
+    // Still owed, from the last byte heard: the bytes read so far are gone (counted), and
+    // what comes after them carries no timing that this wait could still take as a sample.
+    quiet_.pending = true;
+    quiet_.sampleable = false;
+    quiet_.since = last;
+    return fail(BusError::kNoTime);
+  }
   if (auto s = port_.flush_input(); !s) return port_failure(s.error());
   return Reply{};
+}
+
+// A failed attempt whose retry had no time left by the limit: the read was not finished, so
+// it is "not read this tick" (kNoTime), never a missing reply. A servo that really stopped
+// answering fails every attempt of a read that had the time for them all.
+[[gnu::cold]] BusResult Bus::no_time_to_retry() {
+  ++stats_.retries_cut;
+  return fail(BusError::kNoTime);
 }
 
 [[gnu::cold]] BusResult Bus::refuse() {
@@ -290,7 +327,8 @@ LinkTiming Bus::link_timing() const {
   return Reply{};
 }
 
-BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& extra) {
+BusResult Bus::consume_echo(const Packet& packet, Nanos sent_at, Nanos deadline,
+                            std::size_t& extra) {
   std::size_t got = 0;
   while (got < packet.size) {
     const auto n = port_.read(std::span<std::uint8_t>(rx_).subspan(got), deadline);
@@ -299,10 +337,17 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
     got += *n;
     stats_.bytes_received += *n;
   }
-  if (got < packet.size ||
-      !std::equal(packet.bytes.begin(),
-                  packet.bytes.begin() + static_cast<std::ptrdiff_t>(packet.size), rx_.begin())) {
+  const std::size_t compared = std::min(got, packet.size);
+  const auto* sent_end = packet.bytes.begin() + static_cast<std::ptrdiff_t>(compared);
+  const auto diff = std::mismatch(packet.bytes.begin(), sent_end, rx_.begin());
+  if (got < packet.size || diff.first != sent_end) {
     ++stats_.collisions;
+    echo_fault_ = EchoFault{packet.instruction(), packet.size, got, -1, 0, 0, deadline - sent_at};
+    if (diff.first != sent_end) {
+      echo_fault_.mismatch_at = static_cast<int>(diff.first - packet.bytes.begin());
+      echo_fault_.sent_byte = *diff.first;
+      echo_fault_.heard_byte = *diff.second;
+    }
     return fail(BusError::kCollision);
   }
   extra = got - packet.size;
@@ -316,8 +361,12 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   const std::uint8_t id = packet.id();
   const bool want_reply = expects_reply(id, packet.instruction());
   if (quiet_.pending) {
-    // A reply to an earlier request may still come: wait it out (and count it) first.
-    if (auto r = quiet_wait(); !r) return r;
+    // A reply to an earlier request may still come: wait it out (and count it) before a
+    // request whose reply (or echo) it could be taken for. A packet that expects neither (the
+    // tick's SYNC_WRITE) goes out at once, and the wait stays owed to the next one that does.
+    if (want_reply || options_.echo) {
+      if (auto r = quiet_wait(); !r) return r;
+    }
   } else {
     // Bytes still queued (noise, an unsolicited packet) must not be taken for the reply.
     if (auto s = port_.flush_input(); !s) return port_failure(s.error());
@@ -341,7 +390,7 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   const Nanos deadline = t0 + deadline_from(request_wire + reply_part);
   std::size_t pending = 0;
   if (options_.echo) {
-    if (auto r = consume_echo(packet, deadline, pending); !r) {
+    if (auto r = consume_echo(packet, t0, deadline, pending); !r) {
       if (r.error() == BusError::kCollision)
         arm_quiet(id, packet.size, out.size(), send_end, true, Nanos{0});
       return r;
@@ -398,7 +447,8 @@ BusResult Bus::consume_echo(const Packet& packet, Nanos deadline, std::size_t& e
   return fail(BusError::kTimeout);
 }
 
-BusResult Bus::transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent) {
+BusResult Bus::transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent,
+                        Nanos not_after) {
   const int attempts = 1 + (idempotent ? std::max(options_.retries, 0) : 0);
   BusResult r = fail(BusError::kTimeout);
   // The end of the first attempt that heard nothing back: its reply may still be on its way.
@@ -407,6 +457,41 @@ BusResult Bus::transact(const Packet& packet, std::span<std::uint8_t> out, bool 
   bool unanswered = false;
   Nanos unanswered_end{0};
   for (int i = 0; i < attempts; ++i) {
+    if (not_after != kNoLimit) [[unlikely]] {
+      // Bounded: the owed quiet wait up to the limit, then the attempt only if the whole of
+      // its deadline ends by then (the deadline counts from the start of the send).
+      const bool waited = quiet_.pending;
+      if (waited) {
+        if (auto q = quiet_wait(not_after); !q) {
+          if (q.error() == BusError::kNoTime && i > 0) return no_time_to_retry();
+          return q;
+        }
+      }
+      const std::size_t reply_bytes = kPacketOverhead + out.size();
+      const Nanos left = not_after - clock_.now();
+      if (reply_timeout(packet.id(), packet.size, reply_bytes) > left) {
+        // The learnt deadline does not fit, the floor does (only on a first attempt): a probe,
+        // its deadline cut to what is left. Without it a deadline grown past the period would
+        // never shrink again (no read, no sample). Its reply in time is a sample as usual; a
+        // probe that hears nothing in time is "not read this tick", never a missing reply.
+        // A probe goes out only with no quiet wait done before it in this read: in what is
+        // left after one, it would fail on any link slower than that sliver, and its late
+        // reply would owe the next read another wait (a loop of failed probes). Not sent,
+        // nothing is owed, and the next read has its whole limit for the probe.
+        const Nanos floor = reply_floor(packet.id(), packet.size, reply_bytes);
+        if (i > 0) return no_time_to_retry();
+        if (floor > left || waited) return fail(BusError::kNoTime);
+        const Nanos kept = allowance_;
+        const std::uint64_t samples = histogram_.count();
+        allowance_ = std::max(Nanos{0}, left - (floor - margins_));
+        r = transact_once(packet, out, true);
+        if (histogram_.count() == samples) allowance_ = kept;  // no sample: as learnt
+        if (!r && r.error() != BusError::kPort && r.error() != BusError::kPin) {
+          return fail(BusError::kNoTime);
+        }
+        return r;
+      }
+    }
     if (i > 0) ++stats_.retries;
     r = transact_once(packet, out, i == 0);
     if (r) {
@@ -490,7 +575,7 @@ std::vector<ScanHit> Bus::scan(std::span<const std::uint8_t> ids) {
     const Nanos deadline = t0 + reply_timeout(id, p->size, kPacketOverhead);
     if (options_.echo) {
       std::size_t extra = 0;
-      if (auto r = consume_echo(*p, deadline, extra); !r) {
+      if (auto r = consume_echo(*p, t0, deadline, extra); !r) {
         if (r.error() == BusError::kPort) return hits;
         continue;
       }
@@ -551,23 +636,62 @@ BusResult Bus::read(std::uint8_t id, std::uint8_t address, std::span<std::uint8_
   return transact(tx_, out, true);
 }
 
-bool Bus::goal_allowed(std::uint8_t id, std::uint8_t address,
-                       std::span<const std::uint8_t> data) const {
+BusResult Bus::read(std::uint8_t id, std::uint8_t address, std::span<std::uint8_t> out,
+                    Nanos not_after) {
+  if (out.empty() || out.size() > kMaxStatusParams) return refuse();
+  if (!encode_read(tx_, id, address, static_cast<std::uint8_t>(out.size()))) return refuse();
+  if (!expects_reply(id, Instruction::kRead)) return refuse();
+  return transact(tx_, out, true, not_after);
+}
+
+bool Bus::goal_allowed(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
+                       hal::Nanos now) const {
   const unsigned first = address;
   const unsigned last = address + static_cast<unsigned>(data.size()) - 1U;
   const unsigned g0 = kGoalPosition.address;
   const unsigned g1 = kGoalPosition.last_address();
   if (data.empty() || last < g0 || first > g1) return true;  // does not touch Goal Position
   auto check = [&](const ServoAssumptions& s) {
-    if (!s.guarded) return true;
+    const bool rate_guarded = s.rate_units_per_s > 0;
+    if (!s.guarded && !rate_guarded) return true;
     if (first > g0 || last < g1) return false;  // half a goal: cannot be verified
     const std::uint16_t v = get_u16(data[g0 - first], data[g1 - first]);
-    return v >= s.goal_min && v <= s.goal_max;
+    if (s.guarded && (v < s.goal_min || v > s.goal_max)) return false;
+    if (!rate_guarded || !s.goal_known) return true;
+    // |v - last| <= rate x dt + slack, dt in [0, kRateGuardMaxSpan]: at most 1e6 x 1e10, no
+    // overflow in 64 bits.
+    const std::int64_t dt_ns = std::clamp<std::int64_t>((now - s.last_goal_at).count(), 0,
+                                                        hal::Nanos{kRateGuardMaxSpan}.count());
+    const std::int64_t allowed =
+        static_cast<std::int64_t>(s.rate_units_per_s) * dt_ns / 1'000'000'000 + s.rate_slack;
+    const std::int64_t step = std::abs(static_cast<std::int64_t>(v) - s.last_goal);
+    return step <= allowed;
   };
   if (id == kBroadcastId) {
     return std::all_of(servos_.begin(), servos_.end(), check);
   }
   return id > kMaxId || check(servos_[id]);
+}
+
+void Bus::note_goal(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
+                    hal::Nanos now) {
+  const unsigned first = address;
+  const unsigned last = address + static_cast<unsigned>(data.size()) - 1U;
+  const unsigned g0 = kGoalPosition.address;
+  const unsigned g1 = kGoalPosition.last_address();
+  if (data.empty() || first > g0 || last < g1) return;  // no whole goal in it
+  const std::uint16_t v = get_u16(data[g0 - first], data[g1 - first]);
+  auto note = [&](ServoAssumptions& s) {
+    if (s.rate_units_per_s == 0) return;
+    s.goal_known = true;
+    s.last_goal = v;
+    s.last_goal_at = now;
+  };
+  if (id == kBroadcastId) {
+    for (auto& s : servos_) note(s);
+  } else if (id <= kMaxId) {
+    note(servos_[id]);
+  }
 }
 
 void Bus::note_written(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data) {
@@ -584,7 +708,8 @@ void Bus::note_written(std::uint8_t id, std::uint8_t address, std::span<const st
 
 BusResult Bus::write_like(Instruction instruction, std::uint8_t id, std::uint8_t address,
                           std::span<const std::uint8_t> data, Retry retry) {
-  if (!goal_allowed(id, address, data)) return refuse();
+  const hal::Nanos now = clock_.now();
+  if (!goal_allowed(id, address, data, now)) return refuse();
   const auto e = instruction == Instruction::kWrite ? encode_write(tx_, id, address, data)
                                                     : encode_reg_write(tx_, id, address, data);
   if (!e) return refuse();
@@ -592,6 +717,9 @@ BusResult Bus::write_like(Instruction instruction, std::uint8_t id, std::uint8_t
   // The servo answers a write at its old status return level, so the master's view changes
   // only after the exchange.
   if (r && instruction == Instruction::kWrite) note_written(id, address, data);
+  // A goal that went out is the reference, even when its reply was lost: the servo may have
+  // taken it (REG_WRITE: taken at the ACTION, counted from now, the earlier of the two).
+  if (r || r.error() != BusError::kRefused) note_goal(id, address, data, now);
   return r;
 }
 
@@ -628,13 +756,19 @@ BusResult Bus::reset(std::uint8_t id) {
 
 BusResult Bus::sync_write(std::uint8_t address, std::uint8_t data_len,
                           std::span<const SyncEntry> entries) {
+  const hal::Nanos now = clock_.now();
   for (const auto& e : entries) {
-    if (!goal_allowed(e.id, address, e.data)) return refuse();
+    if (!goal_allowed(e.id, address, e.data, now)) return refuse();
   }
   if (!encode_sync_write(tx_, address, data_len, entries)) return refuse();
   auto r = transact(tx_, {}, false);
   if (r) {
     for (const auto& e : entries) note_written(e.id, address, e.data);
+  }
+  // What was sent is the rate guard's reference (a port failure mid-packet may still have
+  // delivered it).
+  if (r || r.error() != BusError::kRefused) {
+    for (const auto& e : entries) note_goal(e.id, address, e.data, now);
   }
   return r;
 }

@@ -1,6 +1,7 @@
 #include "snake3/dxl/status_parser.hpp"
 
-#include <algorithm>
+#include <bit>
+#include <cstring>
 
 namespace snake3::dxl {
 
@@ -30,20 +31,46 @@ StatusParser::Step StatusParser::step(std::uint8_t b) {
         ++stats_.bad_headers;
         return Step::kReject;
       }
+      total_ = std::size_t{b} + 4;
+      acc_ = Acc{buf_[2]} + b;
       return Step::kMore;
     default:
       break;
   }
-  const std::size_t total = std::size_t{buf_[3]} + 4;
-  if (len_ < total) return Step::kMore;
-  const std::uint8_t ck = checksum(std::span<const std::uint8_t>(buf_).subspan(2, total - 3));
-  if (ck != buf_[total - 1]) {
+  if (len_ < total_) {
+    acc_ += b;
+    return Step::kMore;
+  }
+  if (static_cast<std::uint8_t>(~fold(acc_)) != b) {
     ++stats_.checksum_errors;
     return Step::kReject;
   }
   take(buf_.data());
   len_ = 0;
   return Step::kPacket;
+}
+
+StatusParser::Acc StatusParser::copy_adding_long(std::uint8_t* dst, const std::uint8_t* src,
+                                                 std::size_t n) {
+  if (std::endian::native != std::endian::little || n < 4) {
+    // A few bytes (a UART's byte or two at a time), or a big-endian host: byte by byte.
+    Acc sum = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      dst[i] = src[i];
+      sum += src[i];
+    }
+    return sum;
+  }
+  Acc acc = 0;
+  for (; n > kWord; n -= kWord, src += kWord, dst += kWord) {
+    Word w = 0;
+    std::memcpy(&w, src, kWord);
+    std::memcpy(dst, &w, kWord);
+    acc += word_sum(w);
+  }
+  const Word w = load_part(src, n);
+  std::memcpy(dst, &w, kWord);
+  return acc + word_sum(w);
 }
 
 }  // namespace snake3::dxl

@@ -41,7 +41,10 @@ enum class BusError : std::uint8_t {
   kPort,       // the serial port failed: see Bus::last_port_error()
   kPin,        // the direction pin failed
   kRefused,    // nothing sent: a bad argument, a value outside a register's range, or a goal
-               // outside the guard set with set_goal_limits()
+               // outside the guards set with set_goal_limits() / set_goal_rate_limit()
+  kNoTime,     // not finished: the exchange could not end by the caller's `not_after` (see
+               // read(id, address, out, not_after)); nothing sent, or an attempt failed and
+               // its retry had no time left
 };
 [[nodiscard]] std::string_view to_string(BusError e);
 
@@ -103,6 +106,9 @@ struct BusStats {
   std::uint64_t wrong_lengths = 0;
   // Waits for a quiet line (after a failed exchange, or after one that needed a retry).
   std::uint64_t quiet_waits = 0;
+  // Bounded reads (read(id, address, out, not_after)) whose attempt failed and whose retry
+  // (or the quiet wait before it) could not end by the limit: answered kNoTime, not finished.
+  std::uint64_t retries_cut = 0;
 };
 
 // What the master has learnt of the link's reply timing (see the file comment).
@@ -125,6 +131,20 @@ struct LinkTiming {
   std::uint64_t late_samples = 0;  // of which from late replies heard in a quiet wait
 };
 
+// What the last echo check that failed heard (BusError::kCollision): how many of the packet's
+// bytes came back by the deadline, and where the first one that differed was. `heard <
+// sent` with no mismatch is an echo that came late (a loaded host pacing a pty, or a line
+// driver that never turned round), not a corrupted one.
+struct EchoFault {
+  Instruction instruction = Instruction::kPing;
+  std::size_t sent = 0;   // bytes of the packet
+  std::size_t heard = 0;  // of them, heard back by the deadline
+  // First byte heard back that was not the byte sent (0-based), or -1: all heard ones matched.
+  int mismatch_at = -1;
+  std::uint8_t sent_byte = 0;   // at mismatch_at
+  std::uint8_t heard_byte = 0;  // at mismatch_at
+  hal::Nanos waited{0};         // from the start of the send to the echo's deadline
+};
 struct ScanHit {
   std::uint8_t id;
   std::uint16_t model;
@@ -147,6 +167,16 @@ class Bus {
 
   // READ out.size() bytes from `address` into `out` (1..50 bytes).
   BusResult read(std::uint8_t id, std::uint8_t address, std::span<std::uint8_t> out);
+  // The same, bounded in time: nothing of it runs past `not_after` on the bus's clock. An
+  // attempt (the request and the whole of its reply deadline) is started only if it can end
+  // by then, and a quiet wait still owed to an earlier failed exchange is listened out only up
+  // to then. If the first attempt cannot start, the answer is kNoTime and nothing was sent
+  // (what the control loop counts as "not read this tick"). If a retry cannot, the read was
+  // not finished either: kNoTime too (counted in BusStats::retries_cut), never the failure of
+  // the attempts made, which is the answer only when every attempt had its time. A quiet
+  // wait cut short stays owed.
+  BusResult read(std::uint8_t id, std::uint8_t address, std::span<std::uint8_t> out,
+                 hal::Nanos not_after);
   // WRITE / REG_WRITE `data` at `address`. Sent once unless `retry` is Retry::kIdempotent.
   BusResult write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
                   Retry retry = Retry::kNo);
@@ -171,6 +201,16 @@ class Bus {
   // [min_units, max_units] is refused with kRefused before a byte is sent.
   void set_goal_limits(std::uint8_t id, std::uint16_t min_units, std::uint16_t max_units);
   void clear_goal_limits(std::uint8_t id);
+  // Rate guard, beside it: a goal for `id` further from the last goal this bus sent to that
+  // servo than `max_units_per_s` x the time since it went (capped at kRateGuardMaxSpan), plus
+  // `slack_units`, is refused with kRefused before a byte is sent, whatever asked for it. The
+  // first goal after this call is checked by the range guard alone and starts the record; a
+  // broadcast goal counts for every servo. `max_units_per_s` 0: off (the default); at most
+  // kMaxGoalRate. Integer arithmetic only (the board has no FPU).
+  void set_goal_rate_limit(std::uint8_t id, std::uint32_t max_units_per_s,
+                           std::uint16_t slack_units);
+  static constexpr std::uint32_t kMaxGoalRate = 1'000'000;
+  static constexpr hal::Nanos kRateGuardMaxSpan = std::chrono::seconds{10};
 
   // Whether a servo at `id` replies to `instruction` at its (assumed) status return level.
   [[nodiscard]] bool expects_reply(std::uint8_t id, Instruction instruction) const;
@@ -193,6 +233,8 @@ class Bus {
   [[nodiscard]] const BusStats& stats() const { return stats_; }
   [[nodiscard]] const ParserStats& parser_stats() const { return parser_.stats(); }
   [[nodiscard]] hal::SerialError last_port_error() const { return last_port_error_; }
+  // The last failed echo check (meaningful after a kCollision).
+  [[nodiscard]] const EchoFault& last_echo_fault() const { return echo_fault_; }
   [[nodiscard]] const BusOptions& options() const { return options_; }
   [[nodiscard]] hal::SerialPort& port() { return port_; }
 
@@ -203,16 +245,26 @@ class Bus {
     bool guarded = false;
     std::uint16_t goal_min = 0;
     std::uint16_t goal_max = 1023;
+    // The rate guard: units/s (0: off), slack, and the last goal sent and when.
+    std::uint32_t rate_units_per_s = 0;
+    std::uint16_t rate_slack = 0;
+    bool goal_known = false;
+    std::uint16_t last_goal = 0;
+    hal::Nanos last_goal_at{0};
   };
 
   // Sends `packet`; if a reply is due, waits for it and copies its parameters to `out`
   // (which must then be exactly the reply's parameter count).
-  BusResult transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent);
+  // `not_after`: see read(id, address, out, not_after); kNoLimit for no bound.
+  BusResult transact(const Packet& packet, std::span<std::uint8_t> out, bool idempotent,
+                     hal::Nanos not_after = kNoLimit);
+  static constexpr hal::Nanos kNoLimit = hal::Nanos::max();
   // One attempt. `may_sample`: no earlier attempt of this request can still be answered, so a
   // reply's latency is unambiguous (Karn's rule).
   BusResult transact_once(const Packet& packet, std::span<std::uint8_t> out, bool may_sample);
-  // Before the next packet: listen until the line has been quiet for a deadline.
-  BusResult quiet_wait();
+  // Before the next packet that expects a reply (or an echo): listen until the line has been
+  // quiet for a deadline. Not quiet by `cut`: kNoTime, and the wait stays owed.
+  BusResult quiet_wait(hal::Nanos cut = kNoLimit);
   // A reply (or its absence) from the last exchange may still be on its way.
   // `sampleable`: a late reply heard then can only be to that request (a latency sample).
   // `at_least`: the shortest quiet span to wait for (else a deadline).
@@ -236,14 +288,20 @@ class Bus {
   const std::array<hal::Nanos, kMaxPacketSize + 1>& wire_table() const;
   void make_wire_table(std::uint32_t baud) const;
   // Verifies the echo of `packet`, then returns any bytes after it in rx_[0..*extra).
-  BusResult consume_echo(const Packet& packet, hal::Nanos deadline, std::size_t& extra);
+  BusResult consume_echo(const Packet& packet, hal::Nanos sent_at, hal::Nanos deadline,
+                         std::size_t& extra);
   BusResult port_failure(hal::SerialError e);
+  // Both goal guards for a write of `data` at `address` to `id` at time `now`.
   [[nodiscard]] bool goal_allowed(std::uint8_t id, std::uint8_t address,
-                                  std::span<const std::uint8_t> data) const;
+                                  std::span<const std::uint8_t> data, hal::Nanos now) const;
+  // After the write went: the goal it carried (if any) is the rate guard's new reference.
+  void note_goal(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data,
+                 hal::Nanos now);
   BusResult write_like(Instruction instruction, std::uint8_t id, std::uint8_t address,
                        std::span<const std::uint8_t> data, Retry retry);
   void note_written(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data);
   BusResult refuse();
+  BusResult no_time_to_retry();
 
   hal::SerialPort& port_;
   hal::Clock& clock_;
@@ -252,6 +310,7 @@ class Bus {
   BusStats stats_{};
   StatusParser parser_{};
   hal::SerialError last_port_error_ = hal::SerialError::kNotOpen;
+  EchoFault echo_fault_{};
   std::array<ServoAssumptions, kMaxId + 1> servos_{};
   std::array<std::uint8_t, kMaxPacketSize> rx_{};
   Packet tx_{};  // the request being sent (encoded in place: no packet copied per request)

@@ -11,9 +11,16 @@
 // rescan by a byte, so the work per byte is bounded by the packet size.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
+#include <type_traits>
+
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+#endif
 
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/dxl/error_bits.hpp"
@@ -52,22 +59,45 @@ class StatusParser {
   template <class OnPacket>
   void feed(std::span<const std::uint8_t> bytes, OnPacket&& on_packet) {
     const std::uint8_t* p = bytes.data();
-    const std::uint8_t* const end = p + bytes.size();
-    while (p != end) {
-      // Fast path, between candidates: a whole, valid packet in the chunk is taken in one step
-      // with the same checks as the byte path (header, ID, LEN, checksum). Anything else (a
-      // partial packet, garbage, a bad checksum) goes through the byte path, which alone
-      // decides rejections and resynchronisation.
-      if (len_ == 0) {
-        const std::size_t total = whole_packet_at(p, static_cast<std::size_t>(end - p));
-        if (total != 0) {
+    std::size_t n = bytes.size();
+    while (n != 0) {
+      const std::size_t len = len_;
+      if (len >= 4) {
+        // The rest of a candidate whose header came earlier (a UART hands a reply over a few
+        // bytes at a time): as many bytes at a time as the chunk holds, summed in one pass as
+        // they are copied, never one state transition a byte.
+        const std::size_t used = extend(p, n, len);
+        p += used;
+        n -= used;
+        if (len_ == 0) {
+          on_packet(static_cast<const StatusPacket&>(packet_));
+          continue;
+        }
+        if (n == 0) return;
+        // A wrong checksum: its byte goes through the byte path, which rejects the candidate.
+      } else if (len == 0 && n >= 4 && header_at(p)) {
+        // Between candidates: a whole, valid packet in the chunk is taken in one step with the
+        // same checks as the byte path (header, ID, LEN, checksum); the start of one the chunk
+        // does not hold whole is kept for the next chunk.
+        const std::size_t total = std::size_t{p[3]} + 4;
+        if (n < total) {
+          acc_ = copy_adding(buf_.data(), p, n) - 2U * kHeaderByte;  // the sum from the ID
+          total_ = total;
+          len_ = n;
+          return;
+        }
+        if (checksum(std::span<const std::uint8_t>(p + 2, total - 3)) == p[total - 1]) {
           take(p);
           p += total;
+          n -= total;
           on_packet(static_cast<const StatusPacket&>(packet_));
           continue;
         }
       }
+      // Anything else (garbage, a header cut inside its first four bytes, a bad checksum)
+      // goes through the byte path, which alone decides rejections and resynchronisation.
       push(*p++, on_packet);
+      --n;
     }
   }
 
@@ -81,8 +111,10 @@ class StatusParser {
  private:
   enum class Step : std::uint8_t { kMore, kPacket, kReject };
 
+  // Out of line: the byte path is the rare one, and inlined its registers would crowd the
+  // fast paths' (and the caller's loop).
   template <class OnPacket>
-  void push(std::uint8_t byte, OnPacket& on_packet) {
+  [[gnu::noinline]] void push(std::uint8_t byte, OnPacket& on_packet) {
     // Bytes still to examine, next one on top. A rejection pushes the candidate's tail back.
     std::array<std::uint8_t, kMaxPacketSize> pending;  // NOLINT: filled before read
     std::size_t top = 0;
@@ -105,17 +137,118 @@ class StatusParser {
   }
 
   Step step(std::uint8_t b);
-  // The wire size of a valid status packet that starts at p and lies whole in p[0..n), else 0.
-  [[nodiscard]] static std::size_t whole_packet_at(const std::uint8_t* p, std::size_t n) {
-    if (n < kPacketOverhead || p[0] != kHeaderByte || p[1] != kHeaderByte || p[2] > kMaxId ||
-        p[3] < 2 || p[3] > kMaxStatusParams + 2) {
-      return 0;
+  // Adds what it can of p[0..n) (n >= 1) to a candidate whose header came earlier
+  // (len == len_ >= 4), in one step, with the byte path's checks. Returns the bytes used. A
+  // packet completed is left in packet_ with len_ == 0 for the caller to deliver; a candidate
+  // whose checksum is wrong is completed up to its last byte (fewer bytes used than its rest),
+  // which the caller hands to the byte path to reject the whole candidate at once, exactly as
+  // if every byte had taken it.
+  [[gnu::always_inline]] std::size_t extend(const std::uint8_t* p, std::size_t n, std::size_t len) {
+    // The members are read before any byte is stored (a byte store may alias any of them).
+    const std::size_t total = total_;
+    const std::size_t need = total - len;  // >= 1: the checksum byte is still to come
+    Acc acc = acc_;
+    std::uint8_t* const buf = buf_.data();
+    if (n < need) {
+      acc_ = acc + copy_adding(buf + len, p, n);
+      len_ = len + n;
+      return n;
     }
-    const std::size_t total = std::size_t{p[3]} + 4;
-    if (n < total) return 0;
-    return checksum(std::span<const std::uint8_t>(p + 2, total - 3)) == p[total - 1] ? total : 0;
+    if (need != 1) acc += copy_adding(buf + len, p, need - 1);
+    // The checksum byte is never needed in buf_: take() does not read it.
+    if (static_cast<std::uint8_t>(~fold(acc)) != p[need - 1]) {
+      acc_ = acc;
+      len_ = total - 1;
+      return need - 1;
+    }
+    take(buf);
+    len_ = 0;
+    return need;
   }
-  // Delivers the packet at p (checked by whole_packet_at) into packet_.
+
+  // A machine word: eight bytes where registers hold them, four elsewhere (the board).
+  using Word = std::conditional_t<sizeof(void*) >= 8, std::uint64_t, std::uint32_t>;
+  static constexpr std::size_t kWord = sizeof(Word);
+
+  // A running sum of a candidate's bytes; fold() gives it modulo 256, what the checksum keeps.
+  // On x86-64 the plain sum (SSE2 adds a word's eight bytes in one instruction). Elsewhere,
+  // little-endian: 16-bit lanes, a word's bytes added in pairs (bytes 2k and 2k + 1 in lane
+  // k), folded by one multiply at the end; no lane can overflow, a packet's at most 56 bytes
+  // summing to less than 2^16. Big-endian: the plain sum, a byte at a time.
+#if defined(__SSE2__) && defined(__x86_64__)
+  using Acc = unsigned;
+  [[gnu::always_inline]] static Acc word_sum(Word w) {
+    const __m128i v = _mm_cvtsi64_si128(static_cast<long long>(w));
+    return static_cast<Acc>(_mm_cvtsi128_si32(_mm_sad_epu8(v, _mm_setzero_si128())));
+  }
+  [[gnu::always_inline]] static std::uint8_t fold(Acc acc) {
+    return static_cast<std::uint8_t>(acc);
+  }
+#else
+  using Acc = Word;
+  [[gnu::always_inline]] static Acc word_sum(Word w) {
+    constexpr Word kEven = static_cast<Word>(0x00FF00FF00FF00FFULL);
+    return (w & kEven) + ((w >> 8U) & kEven);
+  }
+  [[gnu::always_inline]] static std::uint8_t fold(Acc acc) {
+    if constexpr (std::endian::native == std::endian::little) {
+      // The lanes added into the top one (no lane of the product carries).
+      constexpr Word kLaneOnes = static_cast<Word>(0x0001000100010001ULL);
+      return static_cast<std::uint8_t>((acc * kLaneOnes) >> (8U * (kWord - 2)));
+    } else {
+      return static_cast<std::uint8_t>(acc);
+    }
+  }
+#endif
+
+  // Copies n >= 1 bytes to dst and returns their sum (an Acc): a piece of a reply up to a word
+  // (a UART's usual delivery) in two loads, a store and an addition or two, the last part-word
+  // loaded without reading past src + n and stored as a whole word (dst has a word of room
+  // past any packet: buf_'s slack). Longer pieces a word at a time, out of line.
+  [[gnu::always_inline]] static Acc copy_adding(std::uint8_t* dst, const std::uint8_t* src,
+                                                std::size_t n) {
+    if (std::endian::native != std::endian::little || n > kWord) {
+      return copy_adding_long(dst, src, n);
+    }
+    if (n < 4) {  // a UART's byte or few at a time
+      Acc sum = src[0];
+      dst[0] = src[0];
+      for (std::size_t i = 1; i < n; ++i) {
+        dst[i] = src[i];
+        sum += src[i];
+      }
+      return sum;
+    }
+    const Word w = load_part(src, n);
+    std::memcpy(dst, &w, kWord);
+    return word_sum(w);
+  }
+  static Acc copy_adding_long(std::uint8_t* dst, const std::uint8_t* src, std::size_t n);
+  // The r bytes at src (0 < r <= kWord) as the low bytes of a word, the rest zero, in at most
+  // three loads that stay inside src[0..r): two half-words (overlapping unless r == kWord),
+  // or three bytes.
+  [[gnu::always_inline]] static Word load_part(const std::uint8_t* src, std::size_t r) {
+    using Half = std::conditional_t<kWord == 8, std::uint32_t, std::uint16_t>;
+    constexpr std::size_t kHalf = sizeof(Half);
+    if (r >= kHalf) {
+      Half lo = 0;
+      Half hi = 0;
+      std::memcpy(&lo, src, kHalf);
+      std::memcpy(&hi, src + r - kHalf, kHalf);
+      // The overlap holds the same bytes in both halves: OR keeps them.
+      return Word{lo} | (Word{hi} << (8U * (r - kHalf)));
+    }
+    // r < kHalf: 1..3 bytes on a 64-bit host, 1 byte on the board.
+    return Word{src[0]} | (Word{src[r / 2]} << (8U * (r / 2))) |
+           (Word{src[r - 1]} << (8U * (r - 1)));
+  }
+  // p[0..4) is the start of a possible status packet: FF FF, an ID a servo can have, a LEN
+  // within the control table.
+  [[nodiscard]] static bool header_at(const std::uint8_t* p) {
+    return p[0] == kHeaderByte && p[1] == kHeaderByte && p[2] <= kMaxId && p[3] >= 2 &&
+           p[3] <= kMaxStatusParams + 2;
+  }
+  // Delivers the packet at p (its header and checksum checked) into packet_.
   void take(const std::uint8_t* p) {
     packet_.id = p[2];
     packet_.error = ErrorBits{p[4]};
@@ -124,9 +257,14 @@ class StatusParser {
     ++stats_.packets;
   }
 
-  // The candidate packet so far: buf_[0..len_). Enough for the largest accepted packet.
-  std::array<std::uint8_t, kPacketOverhead + kMaxStatusParams> buf_{};
+  // The candidate packet so far: buf_[0..len_). Enough for the largest accepted packet, and a
+  // word of slack for copy_adding's last store.
+  std::array<std::uint8_t, kPacketOverhead + kMaxStatusParams + sizeof(Word)> buf_{};
   std::size_t len_ = 0;
+  // With a header seen (len_ >= 4): the candidate's size, and the sum of buf_[2..len_) (see
+  // Acc).
+  std::size_t total_ = 0;
+  Acc acc_ = 0;
   StatusPacket packet_{};
   ParserStats stats_{};
 };
