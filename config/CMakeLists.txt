@@ -8,7 +8,11 @@ add_library(snake3_config STATIC
   src/config.cpp
   src/emit.cpp
   src/gait_params.cpp
-  src/plan_advice.cpp)
+  src/plan_advice.cpp
+  src/terrain_plan.cpp
+  src/maneuver_plan.cpp)
 target_include_directories(snake3_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_config PUBLIC snake3_core snake3_dynamixel snake3_gait PRIVATE yaml-cpp)
 snake3_target_defaults(snake3_config)
+# Read once before a run: built for size on the board (cmake/Snake3ColdCode.cmake).
+snake3_cold_code(TARGET snake3_config)

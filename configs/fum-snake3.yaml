@@ -69,3 +69,13 @@ loop:
 sim:
   backend: simple
   seed: 1
+# The crossing the loop runs over a terrain (docs/terrain.md): the head's travel per wave cycle
+# while it crosses, calibrated on the physics body's crossing of a 0.15 m gap (the "physics:
+# stride" line of `snake3 run --config configs/fum-snake3.yaml --sim --set sim.backend=physics
+# --set 'terrain=[{gap: {at: 0.05, width: 0.15}}]' --set crossing.stride=null --duration 30`:
+# 13.4 mm/s x the 6.7 s wave period). The flat floor's is 0.111 m: the held section slows it.
+crossing:
+  stride: 0.0898              # m per wave cycle at full amplitude
+  tolerance: 0.05             # the estimate may be this far off (fraction of the travel)
+  margin: 0.03                # m held beyond the tolerance before and after a feature
+  ramp: 1.0                   # s, each joint's blend into and out of its hold

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
@@ -22,8 +23,12 @@
 #include <sstream>
 #include <utility>
 
+#include "snake3/config/gait_params.hpp"
+#include "snake3/core/input_file.hpp"
 #include "snake3/dxl/units.hpp"
+#include "snake3/gait/crossing.hpp"
 #include "snake3/gait/params.hpp"
+#include "snake3/gait/terrain.hpp"
 
 namespace snake3::config {
 
@@ -81,6 +86,85 @@ double RobotConfig::total_mass_kg() const {
   return sum;
 }
 
+namespace {
+
+// The length of the valid UTF-8 sequence at s[i] (1..4), 0 if there is none (overlong forms,
+// surrogates and code points above U+10FFFF are invalid).
+std::size_t utf8_sequence(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  if (c < 0x80) return 1;
+  std::size_t len = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // the range of the second byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    len = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    len = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    len = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + len > s.size()) return 0;
+  if (b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < len; ++k) {
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  }
+  return len;
+}
+
+}  // namespace
+
+std::optional<std::string> check_text(std::string_view s, std::size_t max_chars) {
+  std::size_t chars = 0;
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t len = utf8_sequence(s, i);
+    if (len == 0) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "is not valid UTF-8 (byte 0x%02X at offset %zu)",
+                    static_cast<unsigned>(static_cast<unsigned char>(s[i])), i);
+      return std::string(buf);
+    }
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (len == 1 && (c < 0x20 || c == 0x7F)) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "holds a control character (0x%02X at offset %zu)",
+                    static_cast<unsigned>(c), i);
+      return std::string(buf);
+    }
+    i += len;
+    ++chars;
+  }
+  if (chars > max_chars) {
+    return "is " + std::to_string(chars) + " characters long, more than " +
+           std::to_string(max_chars);
+  }
+  return std::nullopt;
+}
+
+std::string printable(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t len = utf8_sequence(s, i);
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (len == 0 || (len == 1 && (c < 0x20 || c == 0x7F))) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", static_cast<unsigned>(c));
+      out += buf;
+      ++i;
+      continue;
+    }
+    out.append(s.substr(i, len));
+    i += len;
+  }
+  return out;
+}
+
 std::string ConfigError::describe() const {
   std::string where;
   if (!override_text.empty()) {
@@ -92,7 +176,8 @@ std::string ConfigError::describe() const {
   std::string out = where + ": ";
   if (!key.empty()) out += key + ": ";
   out += message;
-  return out;
+  // A key or value quoted from the file may hold any bytes: the message itself is printable.
+  return printable(out);
 }
 
 namespace {
@@ -106,7 +191,9 @@ struct Failure {
 // The schema's keys, per section, for unknown-key checks and "did you mean".
 const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
   static const std::map<std::string, std::vector<std::string>, std::less<>> s{
-      {"", {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim", "tune", "http"}},
+      {"",
+       {"robot", "gait", "contact", "limits", "servos", "bus", "loop", "sim", "tune", "http",
+        "terrain", "maneuvers", "crossing"}},
       {"robot",
        {"name", "links", "link_length", "link_mass", "com_offset", "inertia", "width", "height",
         "joint_axis_height", "link_end"}},
@@ -120,11 +207,19 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& schema() {
       {"bus", {"baud", "return_delay_us", "reply_margin_us", "echo", "direction_pin", "retries"}},
       {"loop",
        {"rate_hz", "on_fault", "missed_deadline_budget", "overload_time_s", "approach_speed_dps",
-        "feedback", "max_tracking_error_deg", "tracking_fault_s"}},
+        "feedback", "max_tracking_error_deg", "tracking_fault_s", "max_stall_s"}},
       {"sim", {"backend", "seed"}},
-      {"tune", {"duration", "settle", "bounds"}},
+      {"tune", {"duration", "settle", "robust", "bounds"}},
       {"tune.bounds", {"alpha", "kn", "wave_speed"}},
       {"http", {"listen", "token", "stream_hz"}},
+      {"terrain[]", {"gap", "step"}},
+      {"terrain[].gap", {"at", "width"}},
+      {"terrain[].step", {"at", "height"}},
+      {"maneuvers[]", {"lift_head", "lower_head"}},
+      {"maneuvers[].lift_head", {"at", "links", "angle_deg", "ramp"}},
+      {"maneuvers[].lower_head", {"at", "ramp"}},
+      {"crossing",
+       {"stride", "tolerance", "margin", "ramp", "lift_deg", "lift_links", "gap_lift_deg"}},
   };
   return s;
 }
@@ -168,11 +263,11 @@ std::string suggestion(std::string_view section, std::string_view key) {
   }
   if (!best.empty()) {
     if (section.empty()) return best;
-    if (section == "servos[]") return best;
+    if (section.find("[]") != std::string_view::npos) return best;  // a list item's key
     return std::string(section) + "." + best;
   }
   for (const auto& [sec, keys] : s) {
-    if (sec == section || sec.empty() || sec == "servos[]") continue;
+    if (sec == section || sec.empty() || sec.find("[]") != std::string::npos) continue;
     if (std::find(keys.begin(), keys.end(), key) != keys.end()) return sec + "." + std::string(key);
   }
   return {};
@@ -225,9 +320,11 @@ class Ctx {
     e.file = file_;
     e.key = path;
     e.message = std::move(message);
-    // The latest override wins, as when it was applied.
+    // The latest override wins, as when it was applied. An unknown key above an override's
+    // path is one the override made (`--set unknown.key=1` creates `unknown`).
     for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it) {
-      if (covers(it->path, path)) {
+      if (covers(it->path, path) ||
+          (kind == Kind::kUnknownKey && !path.empty() && covers(path, it->path))) {
         e.override_text = it->text;
         e.file.clear();
         throw Failure{e};
@@ -452,25 +549,41 @@ void require_each(const MapReader& r, std::string_view key, const std::vector<do
   }
 }
 
+// The cross-section of a link (width, height): 5 mm .. 1 m, as a link's length.
+constexpr double kMinSectionM = 0.005;
+constexpr double kMaxSectionM = 1.0;
+
 RobotConfig read_robot(const Ctx& ctx, const YAML::Node& root) {
   const YAML::Node node = root["robot"];
   if (!node.IsDefined()) ctx.fail(Kind::kMissing, root, "robot", "required section is missing");
   const MapReader r(ctx, node, "robot", "robot");
   RobotConfig c;
   c.name = r.string("name", c.name);
+  // The name reaches the logs, the plan report and the console's JSON: valid UTF-8, printable,
+  // at most kMaxNameChars characters.
+  if (auto e = check_text(c.name, kMaxNameChars)) r.bad("name", "the robot's name " + *e);
   if (!r.has("links")) r.missing("links");
   // The gait library's kMaxLinks (fixed-size per-sample storage); far beyond any chain a
   // Dynamixel bus drives at a useful rate.
   c.links = r.int_in("links", 0, 2, gait::kMaxLinks);
   const auto n = static_cast<std::size_t>(c.links);
+  using Ranges = gait::Ranges;
   c.link_length_m = r.per_link("link_length", n, true);
   require_each(
-      r, "link_length", c.link_length_m, [](std::size_t, double v) { return v > 0.0; },
-      "a link length must be > 0 m");
+      r, "link_length", c.link_length_m,
+      [](std::size_t, double v) {
+        return v >= Ranges::kLinkLengthMinM && v <= Ranges::kLinkLengthMaxM;
+      },
+      "a link length must be in " + fmt_num(Ranges::kLinkLengthMinM) + ".." +
+          fmt_num(Ranges::kLinkLengthMaxM) + " m");
   c.link_mass_kg = r.per_link("link_mass", n, true);
   require_each(
-      r, "link_mass", c.link_mass_kg, [](std::size_t, double v) { return v > 0.0; },
-      "a link mass must be > 0 kg");
+      r, "link_mass", c.link_mass_kg,
+      [](std::size_t, double v) {
+        return v >= Ranges::kLinkMassMinKg && v <= Ranges::kLinkMassMaxKg;
+      },
+      "a link mass must be in " + fmt_num(Ranges::kLinkMassMinKg) + ".." +
+          fmt_num(Ranges::kLinkMassMaxKg) + " kg");
   c.com_offset_m = r.per_link("com_offset", n, false);
   if (c.com_offset_m.empty()) {
     for (double l : c.link_length_m) c.com_offset_m.push_back(l / 2.0);  // uniform rod
@@ -500,13 +613,21 @@ RobotConfig read_robot(const Ctx& ctx, const YAML::Node& root) {
     }
   } else {
     require_each(
-        r, "inertia", c.inertia_kgm2, [](std::size_t, double v) { return v >= 0.0; },
-        "an inertia must be >= 0 kg m^2");
+        r, "inertia", c.inertia_kgm2,
+        [&c](std::size_t i, double v) {
+          return v >= 0.0 && v <= c.link_mass_kg[i] * c.link_length_m[i] * c.link_length_m[i];
+        },
+        "an inertia must be in 0..m l^2 kg m^2 (no mass of a link lies further than its length "
+        "from its centre)");
   }
   c.width_m = r.number("width", c.width_m);
-  require(r, "width", c.width_m > 0.0, "must be > 0 m, got " + fmt_num(c.width_m));
+  require(r, "width", c.width_m >= kMinSectionM && c.width_m <= kMaxSectionM,
+          "must be in " + fmt_num(kMinSectionM) + ".." + fmt_num(kMaxSectionM) + " m, got " +
+              fmt_num(c.width_m));
   c.height_m = r.number("height", c.height_m);
-  require(r, "height", c.height_m > 0.0, "must be > 0 m, got " + fmt_num(c.height_m));
+  require(r, "height", c.height_m >= kMinSectionM && c.height_m <= kMaxSectionM,
+          "must be in " + fmt_num(kMinSectionM) + ".." + fmt_num(kMaxSectionM) + " m, got " +
+              fmt_num(c.height_m));
   c.joint_axis_height_m = r.number("joint_axis_height", c.joint_axis_height_m);
   require(r, "joint_axis_height",
           c.joint_axis_height_m >= 0.0 && c.joint_axis_height_m <= c.height_m,
@@ -522,20 +643,30 @@ GaitConfig read_gait(const Ctx& ctx, const YAML::Node& root, const RobotConfig& 
   if (!node.IsDefined()) ctx.fail(Kind::kMissing, root, "gait", "required section is missing");
   const MapReader r(ctx, node, "gait", "gait");
   GaitConfig g;
+  using Ranges = gait::Ranges;
   g.alpha_rad = r.number("alpha", std::nullopt);
   // Whether the joints can follow alpha is the planner's question (it depends on kn and n);
-  // here only the serpenoid's own domain: a winding angle of pi or more folds the curve back.
-  require(r, "alpha", g.alpha_rad > 0.0 && g.alpha_rad < std::numbers::pi,
-          "the winding angle must be in (0, pi) rad, got " + fmt_num(g.alpha_rad));
+  // here the range of a real snake (gait::Ranges): beyond 90 deg the body points backwards.
+  require(r, "alpha", g.alpha_rad > 0.0 && g.alpha_rad <= Ranges::kAlphaMaxRad,
+          "the winding angle must be in (0, " + fmt_num(Ranges::kAlphaMaxRad) +
+              "] rad (at most 90 deg), got " + fmt_num(g.alpha_rad));
   g.kn = r.number("kn", std::nullopt);
-  require(r, "kn", g.kn > 0.0, "the number of waves must be > 0, got " + fmt_num(g.kn));
+  require(r, "kn", g.kn >= Ranges::kKnMin && g.kn <= Ranges::kn_max(robot.links),
+          "the number of waves must be in " + fmt_num(Ranges::kKnMin) + ".." +
+              fmt_num(Ranges::kn_max(robot.links)) +
+              " (at most robot.links / 2: a wave needs two links), got " + fmt_num(g.kn));
   const YAML::Node bl = r.get("body_length");
   if (!bl.IsDefined() || bl.IsNull()) {
     g.body_length_m = robot.total_length_m();
   } else {
     g.body_length_m = r.number("body_length", std::nullopt);
-    require(r, "body_length", g.body_length_m > 0.0,
-            "must be > 0 m, got " + fmt_num(g.body_length_m));
+    const double sum = robot.total_length_m();
+    require(r, "body_length",
+            g.body_length_m >= Ranges::kBodyLengthMinRatio * sum &&
+                g.body_length_m <= Ranges::kBodyLengthMaxRatio * sum,
+            "must be in " + fmt_num(Ranges::kBodyLengthMinRatio * sum) + ".." +
+                fmt_num(Ranges::kBodyLengthMaxRatio * sum) +
+                " m (0.25 .. 4 times the links' length), got " + fmt_num(g.body_length_m));
   }
   g.profile =
       r.choice("profile", 1, {"paper", "continuous"}) == 0 ? Profile::kPaper : Profile::kContinuous;
@@ -544,18 +675,31 @@ GaitConfig read_gait(const Ctx& ctx, const YAML::Node& root, const RobotConfig& 
   g.wave_speed_mps = r.number("wave_speed", g.wave_speed_mps);
   g.ramp_s = r.number("ramp", g.ramp_s);
   if (g.profile == Profile::kPaper) {
-    require(r, "duration", g.duration_s > 0.0,
-            "the paper profile needs T > 0 s (eq. 49), got " + fmt_num(g.duration_s));
-    require(r, "accel", g.accel_mps2 > 0.0,
-            "the paper profile needs a > 0 m/s^2 (eq. 49), got " + fmt_num(g.accel_mps2));
+    require(r, "duration", g.duration_s > 0.0 && g.duration_s <= Ranges::kPaperDurationMaxS,
+            "the paper profile needs T in (0, " + fmt_num(Ranges::kPaperDurationMaxS) +
+                "] s (eq. 49), got " + fmt_num(g.duration_s));
+    require(r, "accel",
+            g.accel_mps2 >= Ranges::kAccelMinMps2 && g.accel_mps2 <= Ranges::kAccelMaxMps2,
+            "the paper profile needs a in " + fmt_num(Ranges::kAccelMinMps2) + ".." +
+                fmt_num(Ranges::kAccelMaxMps2) + " m/s^2 (eq. 49), got " + fmt_num(g.accel_mps2));
   } else {
-    require(r, "duration", g.duration_s >= 0.0,
-            "must be >= 0 s (0 = run until stopped), got " + fmt_num(g.duration_s));
+    require(r, "duration", g.duration_s >= 0.0 && g.duration_s <= Ranges::kDurationMaxS,
+            "must be in 0.." + fmt_num(Ranges::kDurationMaxS) + " s (0 = run until stopped), got " +
+                fmt_num(g.duration_s));
     require(r, "wave_speed", g.wave_speed_mps != 0.0,
             "the continuous profile needs a non-zero wave speed (m/s; > 0 crawls head first)");
+    require(r, "wave_speed",
+            std::abs(g.wave_speed_mps) >= Ranges::kWaveSpeedMinMps &&
+                std::abs(g.wave_speed_mps) <= Ranges::kWaveSpeedMaxMps,
+            "must be in " + fmt_num(Ranges::kWaveSpeedMinMps) + ".." +
+                fmt_num(Ranges::kWaveSpeedMaxMps) +
+                " m/s in magnitude (the sign is the direction), got " + fmt_num(g.wave_speed_mps));
     require(r, "ramp", g.ramp_s > 0.0,
             "must be > 0 s: without a ramp the joints would start and stop with a jump, got " +
                 fmt_num(g.ramp_s));
+    require(r, "ramp", g.ramp_s >= Ranges::kRampMinS && g.ramp_s <= Ranges::kRampMaxS,
+            "must be in " + fmt_num(Ranges::kRampMinS) + ".." + fmt_num(Ranges::kRampMaxS) +
+                " s, got " + fmt_num(g.ramp_s));
     require(r, "ramp", g.duration_s == 0.0 || 2.0 * g.ramp_s <= g.duration_s,
             "the start and stop ramps (2 x " + fmt_num(g.ramp_s) +
                 " s) do not fit in gait.duration (" + fmt_num(g.duration_s) + " s)");
@@ -690,6 +834,18 @@ LoopConfig read_loop(const Ctx& ctx, const YAML::Node& root, const LimitsConfig&
   l.tracking_fault_s = r.number("tracking_fault_s", l.tracking_fault_s);
   require(r, "tracking_fault_s", l.tracking_fault_s > 0.0,
           "must be > 0 s, got " + fmt_num(l.tracking_fault_s));
+  // A gap of the loop longer than this is a fault (the trajectory is never resumed where the
+  // clock jumped to). Default: kDefaultMaxStallS, at least kDefaultMaxStallPeriods periods.
+  // (Rates below 0.2 Hz, which the run refuses anyway, leave 10 s as the only value.)
+  constexpr double kMaxStallLimitS = 10.0;
+  const double period_s = l.rate_hz > 0.0 ? 1.0 / l.rate_hz : 1.0;
+  const double lowest = std::min(2.0 * period_s, kMaxStallLimitS);
+  l.max_stall_s = r.number(
+      "max_stall_s",
+      std::min(kMaxStallLimitS, std::max(kDefaultMaxStallS, kDefaultMaxStallPeriods * period_s)));
+  require(r, "max_stall_s", l.max_stall_s >= lowest && l.max_stall_s <= kMaxStallLimitS,
+          "must be at least two loop periods (" + fmt_num(lowest) +
+              " s at loop.rate_hz) and at most 10 s, got " + fmt_num(l.max_stall_s));
   return l;
 }
 
@@ -727,11 +883,45 @@ TuneConfig read_tune(const Ctx& ctx, const YAML::Node& root) {
   require(r, "duration", t.duration_s > 0.0, "must be > 0 s, got " + fmt_num(t.duration_s));
   t.settle_s = r.number("settle", t.settle_s);
   require(r, "settle", t.settle_s >= 0.0, "must be >= 0 s, got " + fmt_num(t.settle_s));
+  t.robust = r.boolean("robust", t.robust);
   const MapReader b(ctx, r.get("bounds"), "tune.bounds", "tune.bounds");
   t.bounds.alpha_rad = read_bound(b, "alpha");
   t.bounds.kn = read_bound(b, "kn");
   t.bounds.wave_speed_mps = read_bound(b, "wave_speed");
   return t;
+}
+
+// `crossing:` how the loop runs a crossing (absent: no stride, the plain wave over a terrain).
+CrossingConfig read_crossing(const Ctx& ctx, const YAML::Node& root, const Config& c) {
+  const MapReader r(ctx, root["crossing"], "crossing", "crossing");
+  CrossingConfig x;
+  const YAML::Node stride = r.get("stride");
+  if (stride.IsDefined() && !stride.IsNull()) {
+    x.stride_m = r.number("stride", 0.0);
+    require(r, "stride", *x.stride_m > 0.0 && *x.stride_m < 10.0,
+            "must be > 0 m per wave cycle (and below 10 m), got " + fmt_num(*x.stride_m));
+  }
+  x.tolerance = r.number("tolerance", x.tolerance);
+  require(
+      r, "tolerance", x.tolerance >= 0.0 && x.tolerance <= 0.9,
+      "must be within 0..0.9 (a fraction of the estimated travel), got " + fmt_num(x.tolerance));
+  x.margin_m = r.number("margin", x.margin_m);
+  require(r, "margin", x.margin_m >= 0.0 && x.margin_m <= 1.0,
+          "must be within 0..1 m, got " + fmt_num(x.margin_m));
+  x.ramp_s = r.number("ramp", x.ramp_s);
+  require(r, "ramp", x.ramp_s > 0.0 && x.ramp_s <= 60.0,
+          "must be > 0 s (and at most 60 s), got " + fmt_num(x.ramp_s));
+  x.lift_deg = r.number("lift_deg", x.lift_deg);
+  const double half = 0.5 * c.limits.joint_range_deg;
+  require(r, "lift_deg", x.lift_deg > 0.0 && x.lift_deg <= half,
+          "must be within (0, " + fmt_num(half) + "] deg (half of limits.joint_range_deg), got " +
+              fmt_num(x.lift_deg));
+  x.gap_lift_deg = r.number("gap_lift_deg", x.gap_lift_deg);
+  require(r, "gap_lift_deg", x.gap_lift_deg >= 0.0 && x.gap_lift_deg <= half,
+          "must be within [0, " + fmt_num(half) + "] deg (half of limits.joint_range_deg), got " +
+              fmt_num(x.gap_lift_deg));
+  x.lift_links = r.int_in("lift_links", x.lift_links, 1, c.robot.links - 1);
+  return x;
 }
 
 // The console (off by default): no section, or `listen: null`, means no server. The token, when
@@ -797,6 +987,14 @@ std::string apply_override(YAML::Node& root, const std::string& text) {
   }
   for (const auto& p : parts) {
     if (p.empty()) override_error(text, key, "empty component in a dotted key");
+    if (const auto b = p.find('['); b != std::string::npos) {
+      // servos[0].id: the list index is a component of its own.
+      std::string hint = p.substr(0, b);
+      const auto e = p.find(']', b);
+      if (e != std::string::npos) hint += "." + p.substr(b + 1, e - b - 1);
+      override_error(text, key,
+                     "a list item is a dotted component: write " + hint + ".<key>, not " + p);
+    }
   }
   YAML::Node value;
   try {
@@ -849,6 +1047,162 @@ std::string apply_override(YAML::Node& root, const std::string& text) {
   return path;
 }
 
+// `terrain:` a list of one-key maps {gap: {at, width}} / {step: {at, height}}; checked by the gait
+// library's rules (validate(Terrain)) and, for a step, against what the body can reach (the
+// crossing planner with the joint range and the balance only; the torque is the plan's check,
+// exit 4). Every error names the feature's key and line.
+std::vector<TerrainFeatureConfig> read_terrain(const Ctx& ctx, const YAML::Node& root,
+                                               const Config& c) {
+  const YAML::Node node = root["terrain"];
+  std::vector<TerrainFeatureConfig> out;
+  if (!node.IsDefined() || node.IsNull()) return out;
+  if (!node.IsSequence()) {
+    ctx.fail(Kind::kWrongType, node, "terrain",
+             "expected a list of {gap: {at, width}} or {step: {at, height}}, got " +
+                 describe_node(node));
+  }
+  std::vector<YAML::Node> size_nodes, at_nodes;
+  std::vector<std::string> paths;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string path = "terrain[" + std::to_string(i) + "]";
+    const YAML::Node item = node[i];
+    if (!item.IsMap() || item.size() != 1) {
+      ctx.fail(
+          Kind::kWrongType, item, path,
+          "expected one of {gap: {at, width}} or {step: {at, height}}, got " + describe_node(item));
+    }
+    const MapReader top(ctx, item, path, "terrain[]");
+    const bool is_gap = top.has("gap");
+    const std::string kind = is_gap ? "gap" : "step";
+    const YAML::Node body = top.get(kind);
+    if (!body.IsMap()) {
+      ctx.fail(Kind::kWrongType, body, path + "." + kind,
+               std::string("expected a mapping {at, ") + (is_gap ? "width" : "height") + "}, got " +
+                   describe_node(body));
+    }
+    const MapReader r(ctx, body, path + "." + kind, "terrain[]." + kind);
+    TerrainFeatureConfig f;
+    f.kind = is_gap ? TerrainFeatureConfig::Kind::kGap : TerrainFeatureConfig::Kind::kStep;
+    const char* size_key = is_gap ? "width" : "height";
+    f.at_m = r.number("at", std::nullopt);
+    f.size_m = r.number(size_key, std::nullopt);
+    at_nodes.push_back(r.get("at"));
+    size_nodes.push_back(r.get(size_key));
+    paths.push_back(path + "." + kind);
+    out.push_back(f);
+  }
+  gait::Terrain t;
+  for (const auto& f : out) {
+    t.features.push_back({f.kind == TerrainFeatureConfig::Kind::kGap
+                              ? gait::TerrainFeature::Kind::kGap
+                              : gait::TerrainFeature::Kind::kStep,
+                          f.at_m, f.size_m});
+  }
+  int index = -1;
+  if (const auto why = gait::validate(t, &index); why) {
+    const auto i = static_cast<std::size_t>(index);
+    const bool about_at =
+        why->find(".at ") != std::string::npos || why->find("overlaps") != std::string::npos;
+    const std::string key =
+        paths[i] + (about_at
+                        ? ".at"
+                        : (out[i].kind == TerrainFeatureConfig::Kind::kGap ? ".width" : ".height"));
+    std::string msg = *why;
+    // The gait library's message starts with the feature's key: keep only what follows.
+    if (const auto sp = msg.find(' '); sp != std::string::npos) msg = msg.substr(sp + 1);
+    ctx.fail(Kind::kBadValue, about_at ? at_nodes[i] : size_nodes[i], key, msg);
+  }
+  // A step the body cannot reach at all, whatever the torque.
+  const gait::RobotParams robot = to_gait(c.robot);
+  const gait::ContactParams contact = to_gait(c.contact);
+  const gait::Limits limits = to_gait(c.limits);
+  gait::CrossingOptions reach;
+  reach.check_torque = false;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (out[i].kind != TerrainFeatureConfig::Kind::kStep) continue;
+    gait::Terrain one;
+    one.features.push_back(t.features[i]);
+    if (!gait::check_crossing(robot, contact, limits, one, reach).violation) continue;
+    const double tallest = gait::tallest_step_m(robot, contact, limits, out[i].size_m > 0, reach);
+    ctx.fail(Kind::kBadValue, size_nodes[i], paths[i] + ".height",
+             "a step of " + fmt_num(out[i].size_m) + " m is taller than this body can reach (" +
+                 (out[i].size_m > 0 ? "up " : "down ") + fmt_num(tallest) +
+                 " m at most, by its joint range and balance)");
+  }
+  return out;
+}
+
+// `maneuvers:` a list of one-key maps {lift_head: {at, links, angle_deg, ramp}} /
+// {lower_head: {at, ramp}}, in order of `at`, each after the previous one's ramp, lifts and
+// lowerings alternating from a lift. Every error names the entry's key and line.
+std::vector<ManeuverConfig> read_maneuvers(const Ctx& ctx, const YAML::Node& root,
+                                           const Config& c) {
+  const YAML::Node node = root["maneuvers"];
+  std::vector<ManeuverConfig> out;
+  if (!node.IsDefined() || node.IsNull()) return out;
+  const std::string shapes = "{lift_head: {at, links}} or {lower_head: {at}}";
+  if (!node.IsSequence()) {
+    ctx.fail(Kind::kWrongType, node, "maneuvers",
+             "expected a list of " + shapes + ", got " + describe_node(node));
+  }
+  bool lifted = false;
+  double free_from = 0;  // the previous entry's blend ends here
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string path = "maneuvers[" + std::to_string(i) + "]";
+    const YAML::Node item = node[i];
+    if (!item.IsMap() || item.size() != 1) {
+      ctx.fail(Kind::kWrongType, item, path,
+               "expected one of " + shapes + ", got " + describe_node(item));
+    }
+    const MapReader top(ctx, item, path, "maneuvers[]");
+    const bool lift = top.has("lift_head");
+    const std::string kind = lift ? "lift_head" : "lower_head";
+    const YAML::Node body = top.get(kind);
+    if (!body.IsMap()) {
+      ctx.fail(Kind::kWrongType, body, path + "." + kind,
+               std::string("expected a mapping {at") + (lift ? ", links" : "") + "}, got " +
+                   describe_node(body));
+    }
+    const std::string kpath = path + "." + kind;
+    const MapReader r(ctx, body, kpath, "maneuvers[]." + kind);
+    ManeuverConfig m;
+    m.kind = lift ? ManeuverConfig::Kind::kLiftHead : ManeuverConfig::Kind::kLowerHead;
+    m.at_s = r.number("at", std::nullopt);
+    require(r, "at", std::isfinite(m.at_s) && m.at_s >= 0.0,
+            "must be a time >= 0 s (since the gait started), got " + fmt_num(m.at_s));
+    if (lift) {
+      m.links = r.int_in("links", 0, 1, c.robot.links - 1);
+      m.angle_deg = r.number("angle_deg", m.angle_deg);
+      const double half = 0.5 * c.limits.joint_range_deg;
+      require(r, "angle_deg",
+              std::isfinite(m.angle_deg) && m.angle_deg > 0.0 && m.angle_deg <= half,
+              "must be in (0, " + fmt_num(half) + "] deg (half of limits.joint_range_deg), got " +
+                  fmt_num(m.angle_deg));
+    }
+    m.ramp_s = r.number("ramp", m.ramp_s);
+    require(r, "ramp", std::isfinite(m.ramp_s) && m.ramp_s > 0.0,
+            "must be > 0 s, got " + fmt_num(m.ramp_s));
+    if (i > 0) {
+      require(r, "at", m.at_s >= free_from,
+              "must be at or after " + fmt_num(free_from) +
+                  " s, the end of the previous maneuver's ramp, got " + fmt_num(m.at_s));
+    }
+    if (lift && lifted) {
+      ctx.fail(Kind::kBadValue, top.get(kind), kpath,
+               "the head is lifted already (maneuvers[" + std::to_string(i - 1) +
+                   "]): lower_head first");
+    }
+    if (!lift && !lifted) {
+      ctx.fail(Kind::kBadValue, top.get(kind), kpath,
+               "the head is not lifted: a lower_head follows a lift_head");
+    }
+    lifted = lift;
+    free_from = m.at_s + m.ramp_s;
+    out.push_back(m);
+  }
+  return out;
+}
+
 Config parse_tree(const std::string& file, YAML::Node root,
                   std::span<const std::string> overrides) {
   std::vector<Override> applied;
@@ -870,6 +1224,9 @@ Config parse_tree(const std::string& file, YAML::Node root,
   c.sim = read_sim(ctx, root);
   c.tune = read_tune(ctx, root);
   c.http = read_http(ctx, root, c.loop);
+  c.terrain = read_terrain(ctx, root, c);
+  c.maneuvers = read_maneuvers(ctx, root, c);
+  c.crossing = read_crossing(ctx, root, c);
   for (const auto section : optional_sections()) {
     const YAML::Node n = root[std::string(section)];
     if (!n.IsDefined() || n.IsNull()) c.defaulted_sections.emplace_back(section);
@@ -937,24 +1294,16 @@ Result<Config, ConfigError> parse_config(std::string_view yaml_text, std::string
 
 Result<Config, ConfigError> load_config(const std::string& path,
                                         std::span<const std::string> overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  // A regular file of at most 1 MiB, decided before it is read (/dev/zero, a FIFO, a 15 MB list).
+  auto text = read_input_file(path);
+  if (!text) {
     ConfigError e;
     e.kind = Kind::kIo;
     e.file = path;
-    e.message = "cannot open the configuration file";
+    e.message = text.error();
     return fail(e);
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) {
-    ConfigError e;
-    e.kind = Kind::kIo;
-    e.file = path;
-    e.message = "cannot read the configuration file";
-    return fail(e);
-  }
-  return parse_guarded(path, text.str(), overrides);
+  return parse_guarded(path, *text, overrides);
 }
 
 }  // namespace snake3::config

@@ -151,6 +151,7 @@ std::string to_yaml(const Config& c, const EmitComments& comments) {
   w.text("feedback", to_string(c.loop.feedback));
   w.number("max_tracking_error_deg", c.loop.max_tracking_error_deg);
   w.number("tracking_fault_s", c.loop.tracking_fault_s);
+  w.number("max_stall_s", c.loop.max_stall_s);
   w.end();
 
   w.begin("sim");
@@ -161,6 +162,7 @@ std::string to_yaml(const Config& c, const EmitComments& comments) {
   w.begin("tune");
   w.number("duration", c.tune.duration_s);
   w.number("settle", c.tune.settle_s);
+  w.boolean("robust", c.tune.robust);
   const auto& b = c.tune.bounds;
   if (b.alpha_rad || b.kn || b.wave_speed_mps) {
     o << YAML::Key << "bounds" << YAML::Value << YAML::BeginMap;
@@ -178,6 +180,42 @@ std::string to_yaml(const Config& c, const EmitComments& comments) {
   if (!c.http.token.empty()) w.text("token", c.http.token);
   w.number("stream_hz", c.http.stream_hz);
   w.end();
+
+  w.begin("crossing");
+  if (c.crossing.stride_m) w.number("stride", *c.crossing.stride_m);
+  w.number("tolerance", c.crossing.tolerance);
+  w.number("margin", c.crossing.margin_m);
+  w.number("ramp", c.crossing.ramp_s);
+  w.number("lift_deg", c.crossing.lift_deg);
+  w.integer("lift_links", c.crossing.lift_links);
+  w.number("gap_lift_deg", c.crossing.gap_lift_deg);
+  w.end();
+
+  if (!c.terrain.empty()) {  // the flat floor is the absent section
+    o << YAML::Key << "terrain" << YAML::Value << YAML::BeginSeq;
+    for (const auto& f : c.terrain) {
+      const bool gap = f.kind == TerrainFeatureConfig::Kind::kGap;
+      o << YAML::Flow << YAML::BeginMap << YAML::Key << (gap ? "gap" : "step") << YAML::Value
+        << YAML::BeginMap << YAML::Key << "at" << YAML::Value << num(f.at_m) << YAML::Key
+        << (gap ? "width" : "height") << YAML::Value << num(f.size_m) << YAML::EndMap
+        << YAML::EndMap;
+    }
+    o << YAML::EndSeq;
+  }
+  if (!c.maneuvers.empty()) {  // the wave only is the absent section
+    o << YAML::Key << "maneuvers" << YAML::Value << YAML::BeginSeq;
+    for (const auto& m : c.maneuvers) {
+      const bool lift = m.kind == ManeuverConfig::Kind::kLiftHead;
+      o << YAML::Flow << YAML::BeginMap << YAML::Key << (lift ? "lift_head" : "lower_head")
+        << YAML::Value << YAML::BeginMap << YAML::Key << "at" << YAML::Value << num(m.at_s);
+      if (lift) {
+        o << YAML::Key << "links" << YAML::Value << m.links << YAML::Key << "angle_deg"
+          << YAML::Value << num(m.angle_deg);
+      }
+      o << YAML::Key << "ramp" << YAML::Value << num(m.ramp_s) << YAML::EndMap << YAML::EndMap;
+    }
+    o << YAML::EndSeq;
+  }
 
   o << YAML::EndMap;
   std::string text;

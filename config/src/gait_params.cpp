@@ -53,7 +53,8 @@ gait::Limits to_gait(const LimitsConfig& l) {
 
 Result<GaitInputs, ConfigError> to_gait(const Config& c) {
   GaitInputs in{to_gait(c.robot), to_gait(c.gait), to_gait(c.contact), to_gait(c.limits)};
-  auto problem = gait::validate(in.robot, in.gait);
+  // validate() and the ranges of a real snake (the loader checks them under the key first).
+  auto problem = gait::validate_ranges(in.robot, in.gait);
   if (!problem) problem = gait::validate(in.contact);
   if (!problem) problem = gait::validate(in.limits);
   if (problem) {

@@ -1,5 +1,6 @@
 #include "snake3/config/plan_advice.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <numbers>
 
@@ -98,6 +99,24 @@ std::string describe(const gait::Violation& v) {
     case Kind::kStability:
       return "static stability lost" + at +
              ": the CoM left the span of its outermost supports and the body tips; " + fix;
+    case Kind::kUnchecked:
+      switch (v.unchecked) {
+        case gait::Violation::Unchecked::kCancelled:
+          return "planning stopped by a signal before the gait was verified";
+        case gait::Violation::Unchecked::kTooManySamples:
+          return "the planner cannot verify this gait: its check needs " +
+                 (std::isfinite(v.value) ? fmt("%.3g", v.value) : std::string("unboundedly many")) +
+                 " samples, more than the " + fmt("%.0f", v.limit) +
+                 " it evaluates (the step follows the wave period); lower " +
+                 std::string(config_key(gait::Param::kKn)) + " or the wave's speed (" +
+                 std::string(config_key(gait::Param::kWaveSpeed)) + ", " +
+                 std::string(config_key(gait::Param::kAccel)) + "), or shorten gait.duration";
+        case gait::Violation::Unchecked::kNoSamples:
+        case gait::Violation::Unchecked::kNone:
+          break;
+      }
+      return "the planner checked no sample of this gait, so nothing was verified; check "
+             "gait.kn, gait.wave_speed, gait.ramp and gait.duration";
   }
   return fix;
 }

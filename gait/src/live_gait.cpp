@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <numbers>
 
+#include "snake3/gait/head_lift.hpp"
 #include "snake3/gait/plan.hpp"
 
 namespace snake3::gait {
@@ -68,6 +69,7 @@ RetargetRefusal LiveGait::can_retarget(double t0_s, const LiveParams& to, double
   if (base_.stop_time_s() < Trajectory::kNever) return RetargetRefusal::kStopping;
   if (t0_s < t0_s_) return RetargetRefusal::kInPast;
   if (t0_s < blend_end_s()) return RetargetRefusal::kBlending;
+  if (!crossing_.empty() && t0_s < crossing_.end_s()) return RetargetRefusal::kCrossing;
   return RetargetRefusal::kNone;
 }
 
@@ -176,12 +178,115 @@ void LiveGait::sample(double t_s, JointSample& out) const {
     df0 = df1;
     ddf0 = ddf1;
   }
+  if (lift_from_ != 0 || lift_to_ != 0) apply_lift(t_s, out);
+  if (!crossing_.empty()) crossing_.apply(out);
 }
 
-std::optional<Violation> check_blend(const LiveGait& gait, const Limits& limits,
-                                     BlendCheck* stats) {
-  const double t0 = gait.change_start_s();
-  const double t1 = gait.blend_end_s();
+void LiveGait::apply_lift(double t_s, JointSample& out) const {
+  // The head lift: phi = (1 - w) g + w p for the pose p (constant), so
+  // phi' = (1 - w) g' + w' (p - g), phi'' = (1 - w) g'' - 2 w' g' + w'' (p - g).
+  double w = lift_to_, dw = 0, ddw = 0;
+  if (t_s < lift_t0_s_) {
+    w = lift_from_;
+  } else if (lift_ramp_s_ > 0 && t_s < lift_t0_s_ + lift_ramp_s_) {
+    const Smoothstep b = smoothstep5((t_s - lift_t0_s_) / lift_ramp_s_);
+    const double d = lift_to_ - lift_from_;
+    w = lift_from_ + d * b.v;
+    dw = d * b.dv / lift_ramp_s_;
+    ddw = d * b.ddv / (lift_ramp_s_ * lift_ramp_s_);
+  }
+  for (int i = 0; i < joints_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double g = out.phi_rad[k], dg = out.dphi_radps[k], ddg = out.ddphi_radps2[k];
+    const double e = lift_pose_[k] - g;
+    out.phi_rad[k] = g + w * e;
+    out.dphi_radps[k] = (1 - w) * dg + dw * e;
+    out.ddphi_radps2[k] = (1 - w) * ddg - 2 * dw * dg + ddw * e;
+  }
+}
+
+double LiveGait::lift_weight(double t_s) const {
+  if (t_s < lift_t0_s_) return lift_from_;
+  if (!(lift_ramp_s_ > 0) || t_s >= lift_t0_s_ + lift_ramp_s_) return lift_to_;
+  return lift_from_ + (lift_to_ - lift_from_) * smoothstep5((t_s - lift_t0_s_) / lift_ramp_s_).v;
+}
+
+RetargetRefusal LiveGait::can_lift_head(double t0_s, int links, double angle_rad,
+                                        double ramp_s) const {
+  if (!std::isfinite(t0_s) || !std::isfinite(angle_rad) || !std::isfinite(ramp_s) ||
+      !(ramp_s > 0) || !(angle_rad > 0) || links < 1 || links > joints_) {
+    return RetargetRefusal::kBadParams;
+  }
+  if (base_.stop_time_s() < Trajectory::kNever) return RetargetRefusal::kStopping;
+  if (t0_s < lift_t0_s_) return RetargetRefusal::kInPast;
+  if (t0_s < lift_end_s()) return RetargetRefusal::kLiftBlending;
+  if (head_lifted()) return RetargetRefusal::kLifted;
+  if (!crossing_.empty() && t0_s < crossing_.end_s()) return RetargetRefusal::kCrossing;
+  return RetargetRefusal::kNone;
+}
+
+RetargetRefusal LiveGait::lift_head(double t0_s, int links, double angle_rad, double ramp_s) {
+  const RetargetRefusal r = can_lift_head(t0_s, links, angle_rad, ramp_s);
+  if (r != RetargetRefusal::kNone) return r;
+  lift_pose_ = head_lift_pose(joints_, links, angle_rad);
+  lift_links_ = links;
+  lift_angle_rad_ = angle_rad;
+  lift_t0_s_ = t0_s;
+  lift_ramp_s_ = ramp_s;
+  lift_from_ = 0;
+  lift_to_ = 1;
+  ++lifts_;
+  return r;
+}
+
+RetargetRefusal LiveGait::can_lower_head(double t0_s, double ramp_s) const {
+  if (!std::isfinite(t0_s) || !std::isfinite(ramp_s) || !(ramp_s > 0)) {
+    return RetargetRefusal::kBadParams;
+  }
+  if (t0_s < lift_t0_s_) return RetargetRefusal::kInPast;
+  if (t0_s < lift_end_s()) return RetargetRefusal::kLiftBlending;
+  if (!head_lifted()) return RetargetRefusal::kNotLifted;
+  return RetargetRefusal::kNone;  // lowering is allowed while stopping: it returns to rest
+}
+
+RetargetRefusal LiveGait::lower_head(double t0_s, double ramp_s) {
+  const RetargetRefusal r = can_lower_head(t0_s, ramp_s);
+  if (r != RetargetRefusal::kNone) return r;
+  lift_t0_s_ = t0_s;
+  lift_ramp_s_ = ramp_s;
+  lift_from_ = 1;
+  lift_to_ = 0;
+  return r;
+}
+
+RetargetRefusal LiveGait::can_cross(const CrossingSchedule& s) const {
+  if (s.empty() || s.joints != joints_) return RetargetRefusal::kBadParams;
+  const double t0 = s.begin_s();
+  if (!std::isfinite(t0)) return RetargetRefusal::kBadParams;
+  if (base_.stop_time_s() < Trajectory::kNever) return RetargetRefusal::kStopping;
+  if (t0 < lift_end_s()) return RetargetRefusal::kLiftBlending;
+  if (head_lifted()) return RetargetRefusal::kLifted;
+  if (t0 < blend_end_s()) return RetargetRefusal::kBlending;
+  if (!crossing_.empty() && t0 < crossing_.end_s()) return RetargetRefusal::kCrossing;
+  return RetargetRefusal::kNone;
+}
+
+RetargetRefusal LiveGait::cross(const CrossingSchedule& s) {
+  const RetargetRefusal r = can_cross(s);
+  if (r != RetargetRefusal::kNone) return r;
+  crossing_ = s;
+  ++crossings_;
+  return r;
+}
+
+double LiveGait::wave_phase_rad(double t_s) const {
+  double psi = 0, dpsi = 0, ddpsi = 0;
+  phase(t_s, psi, dpsi, ddpsi);
+  return psi;
+}
+
+std::optional<Violation> check_window(const LiveGait& gait, const Limits& limits, double t0,
+                                      double t1, BlendCheck* stats) {
   const double range = 0.5 * limits.joint_range_deg * std::numbers::pi / 180.0;
   const double speed = limits.max_joint_speed_dps * std::numbers::pi / 180.0;
   // The step of the planner's rule (plan.hpp): at least kMinCheckRateHz, kSamplesPerRamp over
@@ -194,7 +299,20 @@ std::optional<Violation> check_blend(const LiveGait& gait, const Limits& limits,
     const double v = std::abs(p.wave_speed_mps);
     if (v > 0 && p.kn > 0) h = std::min(h, (gait.body_length_m() / p.kn) / v / kSamplesPerWave);
   }
-  const auto n = t1 > t0 ? static_cast<long>(std::ceil((t1 - t0) / h - 1e-9)) : 0L;
+  // The count in floating point first: a blend the bound cannot cover is not verified, so it is
+  // refused (never a pass, never an endless loop).
+  const double nd = t1 > t0 ? std::ceil((t1 - t0) / h - 1e-9) : 0.0;
+  if (!(nd + 1 <= static_cast<double>(kMaxCheckSamples))) {
+    Violation v;
+    v.kind = Violation::Kind::kUnchecked;
+    v.unchecked = Violation::Unchecked::kTooManySamples;
+    v.t_s = t0;
+    v.value = nd + 1;
+    v.limit = static_cast<double>(kMaxCheckSamples);
+    if (stats != nullptr) *stats = BlendCheck{};
+    return v;
+  }
+  const auto n = static_cast<long>(nd);
   std::optional<Violation> worst;
   const auto consider = [&](Violation::Kind kind, int joint, double t, double value, double lim) {
     if (!worst || static_cast<int>(kind) < static_cast<int>(worst->kind) ||
@@ -218,14 +336,30 @@ std::optional<Violation> check_blend(const LiveGait& gait, const Limits& limits,
       const double w = std::abs(js.dphi_radps[i]);
       st.peak_angle_rad = std::max(st.peak_angle_rad, an);
       st.peak_speed_radps = std::max(st.peak_speed_radps, w);
-      if (an > range) consider(Violation::Kind::kJointRange, j + 1, t, an, range);
-      if (w > speed) consider(Violation::Kind::kJointSpeed, j + 1, t, w, speed);
+      // A NaN breaks the limit, never passes.
+      if (!(an <= range)) consider(Violation::Kind::kJointRange, j + 1, t, an, range);
+      if (!(w <= speed)) consider(Violation::Kind::kJointSpeed, j + 1, t, w, speed);
     }
     ++st.samples;
     if (n == 0) break;
   }
   if (stats != nullptr) *stats = st;
   return worst;
+}
+
+std::optional<Violation> check_blend(const LiveGait& gait, const Limits& limits,
+                                     BlendCheck* stats) {
+  return check_window(gait, limits, gait.change_start_s(), gait.blend_end_s(), stats);
+}
+
+std::optional<Violation> check_lift_blend(const LiveGait& gait, const Limits& limits,
+                                          BlendCheck* stats) {
+  // The blend and a wave period after it (the pose held with the wave running underneath it:
+  // a lowering's end is the wave again, which check() covers).
+  const LiveParams p = gait.params_at(gait.lift_end_s());
+  const double v = std::abs(p.wave_speed_mps);
+  const double period = v > 0 && p.kn > 0 ? (gait.body_length_m() / p.kn) / v : 0.0;
+  return check_window(gait, limits, gait.lift_start_s(), gait.lift_end_s() + period, stats);
 }
 
 }  // namespace snake3::gait

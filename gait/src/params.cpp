@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <numbers>
 #include <numeric>
 
@@ -79,6 +80,79 @@ std::optional<std::string> validate(const RobotParams& r, const GaitParams& g) {
     if (!finite_positive(g.ramp_s)) return "gait.ramp must be > 0";
     if (g.duration_s > 0 && 2 * g.ramp_s > g.duration_s) {
       return "gait.ramp must be at most half of gait.duration";
+    }
+  }
+  return std::nullopt;
+}
+
+namespace {
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+bool within(double v, double lo, double hi) {
+  return v >= lo && v <= hi;  // false for NaN
+}
+std::string range_error(const std::string& key, double lo, double hi, const char* unit, double v,
+                        const char* why = "") {
+  return key + " must be in " + num(lo) + ".." + num(hi) + unit + why + ", got " + num(v);
+}
+}  // namespace
+
+std::optional<std::string> validate_ranges(const RobotParams& r, const GaitParams& g) {
+  if (auto e = validate(r, g)) return e;
+  using R = Ranges;
+  for (std::size_t i = 0; i < r.link_length_m.size(); ++i) {
+    const std::string idx = "[" + std::to_string(i + 1) + "]";
+    if (!within(r.link_length_m[i], R::kLinkLengthMinM, R::kLinkLengthMaxM)) {
+      return range_error("robot.link_length" + idx, R::kLinkLengthMinM, R::kLinkLengthMaxM, " m",
+                         r.link_length_m[i]);
+    }
+    if (!within(r.link_mass_kg[i], R::kLinkMassMinKg, R::kLinkMassMaxKg)) {
+      return range_error("robot.link_mass" + idx, R::kLinkMassMinKg, R::kLinkMassMaxKg, " kg",
+                         r.link_mass_kg[i]);
+    }
+    const double cap = r.link_mass_kg[i] * r.link_length_m[i] * r.link_length_m[i];
+    if (!(r.inertia_kgm2[i] <= cap)) {
+      return range_error("robot.inertia" + idx, 0, cap, " kg m^2", r.inertia_kgm2[i],
+                         " (at most m l^2: no mass of a link lies further "
+                         "than its length from its centre)");
+    }
+  }
+  if (!(g.alpha_rad > 0 && g.alpha_rad <= R::kAlphaMaxRad)) {
+    return "gait.alpha must be in (0, " + num(R::kAlphaMaxRad) + "] rad (at most 90 deg), got " +
+           num(g.alpha_rad);
+  }
+  if (!within(g.kn, R::kKnMin, R::kn_max(r.links))) {
+    return range_error("gait.kn", R::kKnMin, R::kn_max(r.links), "", g.kn,
+                       " (at most robot.links / 2: a wave needs two links)");
+  }
+  const double links_sum = r.total_length_m();
+  if (g.body_length_m > 0 && !within(g.body_length_m, R::kBodyLengthMinRatio * links_sum,
+                                     R::kBodyLengthMaxRatio * links_sum)) {
+    return range_error("gait.body_length", R::kBodyLengthMinRatio * links_sum,
+                       R::kBodyLengthMaxRatio * links_sum, " m", g.body_length_m,
+                       " (0.25 .. 4 times the links' length)");
+  }
+  if (g.profile == Profile::kPaper) {
+    if (!within(g.duration_s, 0, R::kPaperDurationMaxS)) {
+      return range_error("gait.duration", 0, R::kPaperDurationMaxS, " s", g.duration_s);
+    }
+    if (!within(g.accel_mps2, R::kAccelMinMps2, R::kAccelMaxMps2)) {
+      return range_error("gait.accel", R::kAccelMinMps2, R::kAccelMaxMps2, " m/s^2", g.accel_mps2);
+    }
+  } else {
+    if (!within(g.duration_s, 0, R::kDurationMaxS)) {
+      return range_error("gait.duration", 0, R::kDurationMaxS, " s", g.duration_s,
+                         " (0 = until stopped)");
+    }
+    if (!within(std::abs(g.wave_speed_mps), R::kWaveSpeedMinMps, R::kWaveSpeedMaxMps)) {
+      return range_error("gait.wave_speed", R::kWaveSpeedMinMps, R::kWaveSpeedMaxMps, " m/s",
+                         g.wave_speed_mps, " in magnitude (the sign is the direction)");
+    }
+    if (!within(g.ramp_s, R::kRampMinS, R::kRampMaxS)) {
+      return range_error("gait.ramp", R::kRampMinS, R::kRampMaxS, " s", g.ramp_s);
     }
   }
   return std::nullopt;

@@ -27,6 +27,16 @@ int rank(Violation::Kind k) {
   return static_cast<int>(k);
 }
 
+// The verdict of a check that could not verify the gait.
+Violation unchecked(Violation::Unchecked why, double samples) {
+  Violation v;
+  v.kind = Violation::Kind::kUnchecked;
+  v.unchecked = why;
+  v.value = samples;
+  v.limit = static_cast<double>(kMaxCheckSamples);
+  return v;
+}
+
 // Limit checks and peaks over the samples it is shown, in any order of segments.
 class Checker {
  public:
@@ -44,9 +54,10 @@ class Checker {
       const double a = std::abs(js.phi_rad[us(j)]);
       const double w = std::abs(js.dphi_radps[us(j)]);
       const double tq = std::abs(b.tau_nm[us(j)]);
-      if (a > range_rad_) consider(Violation::Kind::kJointRange, j + 1, t, a, range_rad_);
-      if (w > speed_radps_) consider(Violation::Kind::kJointSpeed, j + 1, t, w, speed_radps_);
-      if (tq > torque_nm_) consider(Violation::Kind::kJointTorque, j + 1, t, tq, torque_nm_);
+      // Written so that a NaN (numbers the model cannot carry) breaks the limit, never passes.
+      if (!(a <= range_rad_)) consider(Violation::Kind::kJointRange, j + 1, t, a, range_rad_);
+      if (!(w <= speed_radps_)) consider(Violation::Kind::kJointSpeed, j + 1, t, w, speed_radps_);
+      if (!(tq <= torque_nm_)) consider(Violation::Kind::kJointTorque, j + 1, t, tq, torque_nm_);
       JointPeak& pk = peaks_[us(j)];
       peak(a, t, pk.angle_rad, pk.angle_t_s);
       peak(w, t, pk.speed_radps, pk.speed_t_s);
@@ -68,6 +79,10 @@ class Checker {
       pk.torque_margin_nm = torque_nm_ - pk.torque_nm;
     }
     out.violation = worst_;
+    if (!worst_ && samples_ == 0) {
+      // Nothing verified is not a pass.
+      out.violation = unchecked(Violation::Unchecked::kNoSamples, 0);
+    }
     out.peaks = peaks_;
     out.samples = samples_;
     out.tip_count = tips_;
@@ -82,7 +97,8 @@ class Checker {
     }
   }
   void consider(Violation::Kind kind, int joint, double t, double value, double limit) {
-    const double excess = value - limit;
+    const double excess =
+        std::isnan(value) ? std::numeric_limits<double>::infinity() : value - limit;
     if (!worst_ || rank(kind) < rank(worst_->kind) ||
         (kind == worst_->kind && excess > worst_->value - worst_->limit)) {
       worst_ = Violation{};
@@ -154,7 +170,7 @@ struct PeriodPrint {
 // Runs the check over the stretches the rule gives (see plan.hpp); stop_early returns at the
 // first sample that breaks a limit.
 Check run_check(const RobotParams& robot, const GaitParams& gait, const ContactParams& contact,
-                const Limits& limits, const RunSpan& span, bool stop_early) {
+                const Limits& limits, const RunSpan& span, bool stop_early, const Cancel& cancel) {
   Trajectory tr(robot, gait);
   Check out;
   const int joints = robot.links - 1;
@@ -167,11 +183,25 @@ Check run_check(const RobotParams& robot, const GaitParams& gait, const ContactP
   PeriodPrint print;
   // Samples (t0, t1] every step (the first stretch also t0); false once a limit broke with
   // stop_early.
+  // Stopped before the gait was verified: over the sample bound (with the samples asked for),
+  // or cancelled.
+  std::optional<Violation> stopped;
+  std::size_t done_samples = 0;
   const auto run = [&](double t0, double t1, double ramp_s) {
+    if (stopped) return false;
     if (!(t1 - t0 > 1e-12)) return true;
     const double step = check_step_s(robot, gait, ramp_s, t1 - t0);
     finest = std::min(finest, step);
-    const auto n = static_cast<long>(std::llround((t1 - t0) / step));
+    // The stretch's sample count in floating point first: an absurd gait asks for more than a
+    // long holds (and a NaN step for none), and the bound is checked before the first sample.
+    const double nd = std::round((t1 - t0) / step);
+    const double room = static_cast<double>(kMaxCheckSamples - done_samples);
+    if (!(nd + 1 <= room)) {
+      stopped = unchecked(Violation::Unchecked::kTooManySamples,
+                          static_cast<double>(done_samples) + nd + 1);
+      return false;
+    }
+    const auto n = static_cast<long>(nd);
     for (long k = first ? 0 : 1; k <= n; ++k) {
       const double t = k == n ? t1 : t0 + static_cast<double>(k) * step;
       tr.sample(t, js);
@@ -179,6 +209,11 @@ Check run_check(const RobotParams& robot, const GaitParams& gait, const ContactP
       checker.observe(js, b);
       print.add(js, b);
       if (stop_early && checker.violated()) return false;
+      if (++done_samples % kCancelPollSamples == 0 && cancel && cancel()) {
+        stopped = unchecked(Violation::Unchecked::kCancelled, static_cast<double>(done_samples));
+        out.cancelled = true;
+        return false;
+      }
     }
     first = false;
     return true;
@@ -186,6 +221,9 @@ Check run_check(const RobotParams& robot, const GaitParams& gait, const ContactP
   const auto done = [&] {
     checker.finish(out);
     out.finest_step_s = finest < 1e300 ? finest : 0.0;
+    // A limit broken before the stop stands (it is a refusal with its remedies); a cancel
+    // always wins (the caller is stopping); otherwise what was checked is not the gait.
+    if (stopped && (out.cancelled || !checker.violated())) out.violation = stopped;
     return out;
   };
   if (gait.profile == Profile::kPaper) {
@@ -252,20 +290,33 @@ Check run_check(const RobotParams& robot, const GaitParams& gait, const ContactP
 // Largest value of a scaled parameter in (lo, hi] for which the gait passes every limit, by
 // bisection (assumes that shrinking the parameter only helps, true of alpha and of the wave
 // speed for the limits here). Empty if even `lo` fails.
+// A cancel during it gives no value (and find_remedies' caller sees the hook's answer).
+// `used` counts the samples of every try against kMaxRemedySamples: once spent, the bisection
+// stops with the value it last proved (or none, if it proved none).
 template <class Apply>
 std::optional<double> bisect(const RobotParams& r, const GaitParams& g, const ContactParams& c,
                              const Limits& l, const RunSpan& span, double lo, double hi,
-                             Apply apply) {
+                             const Cancel& cancel, std::size_t& used, Apply apply) {
+  bool cancelled = false;
   const auto ok = [&](double v) {
+    if (cancelled || (cancel && cancel())) {
+      cancelled = true;
+      return false;
+    }
     GaitParams t = g;
     apply(t, v);
-    return !first_violation(r, t, c, l, span).has_value();
+    const Check tried = run_check(r, t, c, l, span, true, cancel);
+    used += tried.samples;
+    const auto& bad = tried.violation;
+    if (bad && bad->unchecked == Violation::Unchecked::kCancelled) cancelled = true;
+    return !bad.has_value();
   };
-  if (!ok(lo)) return std::nullopt;
-  for (int i = 0; i < 14; ++i) {
+  if (used >= kMaxRemedySamples || !ok(lo)) return std::nullopt;
+  for (int i = 0; i < 14 && !cancelled && used < kMaxRemedySamples; ++i) {
     const double mid = 0.5 * (lo + hi);
     (ok(mid) ? lo : hi) = mid;
   }
+  if (cancelled) return std::nullopt;
   return lo;
 }
 
@@ -278,13 +329,17 @@ double round4(double v) {
 }
 
 void find_remedies(Violation& v, const RobotParams& r, const GaitParams& g, const ContactParams& c,
-                   const Limits& l, const RunSpan& span) {
+                   const Limits& l, const RunSpan& span, const Cancel& cancel) {
   const Violation::Kind kind = v.kind;
   v.remedies.clear();
+  // An unverified gait has no remedy the bisection could prove (each try would be as
+  // unverifiable); its message names what to change.
+  if (kind == Violation::Kind::kUnchecked) return;
+  std::size_t used = 0;  // samples of all the tries, at most kMaxRemedySamples
   if (kind == Violation::Kind::kStability && g.kn < 2) {
     v.remedies.push_back({Param::kKn, Remedy::Bound::kTo, 2});
   }
-  const auto alpha = bisect(r, g, c, l, span, 1e-3 * g.alpha_rad, g.alpha_rad,
+  const auto alpha = bisect(r, g, c, l, span, 1e-3 * g.alpha_rad, g.alpha_rad, cancel, used,
                             [](GaitParams& t, double x) { t.alpha_rad = x; });
   if (alpha) {
     v.fix_alpha_rad = std::floor(*alpha * 1000) / 1000;
@@ -294,9 +349,9 @@ void find_remedies(Violation& v, const RobotParams& r, const GaitParams& g, cons
   if (kind != Violation::Kind::kJointRange) {
     const bool paper = g.profile == Profile::kPaper;
     const double base = paper ? g.accel_mps2 : g.wave_speed_mps;
-    const auto slow = bisect(r, g, c, l, span, 1e-2, 1.0, [&](GaitParams& t, double x) {
-      (paper ? t.accel_mps2 : t.wave_speed_mps) = base * x;
-    });
+    const auto slow = bisect(
+        r, g, c, l, span, 1e-2, 1.0, cancel, used,
+        [&](GaitParams& t, double x) { (paper ? t.accel_mps2 : t.wave_speed_mps) = base * x; });
     if (slow) {
       v.fix_wave = round4(base * *slow * 0.999);
       v.fix_wave_param = paper ? Param::kAccel : Param::kWaveSpeed;
@@ -314,7 +369,7 @@ void find_remedies(Violation& v, const RobotParams& r, const GaitParams& g, cons
     const double max_ramp =
         g.duration_s > 0 ? std::min(0.5 * g.duration_s, 20 * g.ramp_s) : 20 * g.ramp_s;
     // Bisect on 1 / ramp so that "smaller is better" holds as for the other parameters.
-    const auto inv = bisect(r, g, c, l, span, 1.0 / max_ramp, 1.0 / g.ramp_s,
+    const auto inv = bisect(r, g, c, l, span, 1.0 / max_ramp, 1.0 / g.ramp_s, cancel, used,
                             [](GaitParams& t, double x) { t.ramp_s = 1.0 / x; });
     if (inv && 1.0 / *inv > g.ramp_s * 1.0001) {
       v.fix_ramp_s = std::ceil(1000.0 / *inv) / 1000;
@@ -402,17 +457,61 @@ class Sampler {
   }
 };
 
+namespace {
+
+// A broken limit in plan()'s own samples, should the check have passed: the verdict printed
+// beside a table never contradicts it (defence in depth; the check samples finer).
+std::optional<Violation> stored_violation(const Plan& p, const Limits& limits) {
+  const double range = 0.5 * limits.joint_range_deg / kDeg;
+  const double speed = limits.max_joint_speed_dps / kDeg;
+  const double torque = limits.usable_torque_nm();
+  std::optional<Violation> worst;
+  const auto consider = [&](Violation::Kind kind, int joint, double t, double value, double limit) {
+    if (value <= limit) return;
+    if (worst && rank(worst->kind) <= rank(kind)) return;
+    worst = Violation{};
+    worst->kind = kind;
+    worst->joint = joint;
+    worst->t_s = t;
+    worst->value = value;
+    worst->limit = limit;
+  };
+  const auto& peaks = p.peaks();
+  for (std::size_t j = 0; j < peaks.size(); ++j) {
+    const int joint = static_cast<int>(j) + 1;
+    consider(Violation::Kind::kJointRange, joint, peaks[j].angle_t_s, peaks[j].angle_rad, range);
+    consider(Violation::Kind::kJointSpeed, joint, peaks[j].speed_t_s, peaks[j].speed_radps, speed);
+    consider(Violation::Kind::kJointTorque, joint, peaks[j].torque_t_s, peaks[j].torque_nm, torque);
+  }
+  if (limits.check_stability && p.tip_count() > 0 && !worst) {
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      if (p.tipped(k)) {
+        consider(Violation::Kind::kStability, 0, p.t(k), 1.0, 0.0);
+        break;
+      }
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
 Check check(const RobotParams& robot, const GaitParams& gait, const ContactParams& contact,
-            const Limits& limits, const RunSpan& span) {
-  Check c = run_check(robot, gait, contact, limits, span, false);
-  if (c.violation) find_remedies(*c.violation, robot, gait, contact, limits, span);
+            const Limits& limits, const RunSpan& span, const Cancel& cancel) {
+  Check c = run_check(robot, gait, contact, limits, span, false, cancel);
+  if (c.violation) find_remedies(*c.violation, robot, gait, contact, limits, span, cancel);
+  if (!c.cancelled && cancel && cancel()) c.cancelled = true;
+  if (c.cancelled) {
+    // Stopped during the remedies: the verdict is not the caller's to use.
+    c.violation = unchecked(Violation::Unchecked::kCancelled, static_cast<double>(c.samples));
+  }
   return c;
 }
 
 std::optional<Violation> first_violation(const RobotParams& robot, const GaitParams& gait,
                                          const ContactParams& contact, const Limits& limits,
-                                         const RunSpan& span) {
-  return run_check(robot, gait, contact, limits, span, true).violation;
+                                         const RunSpan& span, const Cancel& cancel) {
+  return run_check(robot, gait, contact, limits, span, true, cancel).violation;
 }
 
 double plan_horizon_s(const RobotParams& robot, const GaitParams& gait) {
@@ -423,7 +522,8 @@ double plan_horizon_s(const RobotParams& robot, const GaitParams& gait) {
 std::size_t plan_samples(const RobotParams& robot, const GaitParams& gait, double rate_hz) {
   const double n = std::floor(plan_horizon_s(robot, gait) * rate_hz + 1e-9) + 1;
   constexpr auto kMax = static_cast<double>(std::numeric_limits<std::size_t>::max() / 2);
-  return n >= kMax ? static_cast<std::size_t>(kMax) : static_cast<std::size_t>(n);
+  // !(n < kMax): also a NaN horizon (absurd numbers), never cast.
+  return !(n < kMax) ? static_cast<std::size_t>(kMax) : static_cast<std::size_t>(n);
 }
 
 PlanResult plan(const RobotParams& robot, const GaitParams& gait, const ContactParams& contact,
@@ -431,6 +531,7 @@ PlanResult plan(const RobotParams& robot, const GaitParams& gait, const ContactP
   PlanResult r;
   Sampler::run(robot, gait, contact, limits, rate_hz, plan_samples(robot, gait, rate_hz), r.plan);
   r.violation = check(robot, gait, contact, limits).violation;
+  if (!r.violation) r.violation = stored_violation(r.plan, limits);
   return r;
 }
 

@@ -43,8 +43,17 @@ enum class SupportRule { kOutermost, kMinimumNorm };
 [[nodiscard]] std::string_view to_string(SimBackend v);
 [[nodiscard]] std::string_view to_string(SupportRule v);
 
+// The longest robot.name (in characters; it is shown in the logs and by the console).
+inline constexpr std::size_t kMaxNameChars = 64;
+
+// Empty when `s` is valid UTF-8 without control characters and at most max_chars characters;
+// otherwise what is wrong ("is not valid UTF-8 (byte 0xFF at offset 0)").
+[[nodiscard]] std::optional<std::string> check_text(std::string_view s, std::size_t max_chars);
+// `s` with every byte that is not printable UTF-8 written as \xNN (for messages quoting input).
+[[nodiscard]] std::string printable(std::string_view s);
+
 struct RobotConfig {
-  std::string name = "unnamed";
+  std::string name = "unnamed";       // valid UTF-8, printable, at most kMaxNameChars
   int links = 0;                      // n, 2..gait::kMaxLinks (32)
   std::vector<double> link_length_m;  // n entries (a scalar in the file is repeated)
   std::vector<double> link_mass_kg;   // n entries
@@ -113,7 +122,14 @@ struct LoopConfig {
   double tracking_fault_s = 0.2;     // > 0
   double approach_speed_dps = 30.0;  // moving to the first pose, (0, max_joint_speed_dps]
   Feedback feedback = Feedback::kFull;
+  // A tick that starts this long after its slot (the process stopped, the host swapping or
+  // stalled) is a fault ("loop stalled for ..."): the trajectory is never resumed where the
+  // clock jumped to. [2 periods, 10] s; default kDefaultMaxStallS, at least
+  // kDefaultMaxStallPeriods periods at low rates.
+  double max_stall_s = 0.1;
 };
+inline constexpr double kDefaultMaxStallS = 0.1;
+inline constexpr double kDefaultMaxStallPeriods = 3.0;
 
 struct SimConfig {
   SimBackend backend = SimBackend::kSimple;
@@ -132,6 +148,9 @@ struct TuneConfig {
   // The steady-speed window starts this long after the start ramp (s, >= 0) and ends where the
   // stop ramp begins: [gait.ramp + settle, duration - gait.ramp] of gait time.
   double settle_s = 1.0;
+  // Every candidate is judged on several bodies sampled around the model (link masses, floor
+  // friction, a weaker servo; docs/tuner.md, "Robust tuning"), the worst case counting.
+  bool robust = false;
   TuneBounds bounds;
 };
 
@@ -150,6 +169,48 @@ struct HttpConfig {
 // of what is wrong otherwise.
 [[nodiscard]] Result<HttpListen, std::string> parse_http_listen(std::string_view text);
 
+// `terrain:` (docs/terrain.md): features along the direction of travel, in metres from the head
+// tip's start, in order and not overlapping; absent or empty = the flat floor.
+//   - {gap: {at: 0.30, width: 0.15}}    a trench (no floor) over [at, at + width)
+//   - {step: {at: 0.80, height: 0.03}}  the floor rises (+) or falls (-) by height from at on
+struct TerrainFeatureConfig {
+  enum class Kind { kGap, kStep };
+  Kind kind = Kind::kGap;
+  double at_m = 0;    // > 0
+  double size_m = 0;  // gap: width > 0; step: height != 0, within what the body can reach
+};
+
+// `maneuvers:` (docs/terrain.md): what the loop runs besides the wave, at gait time `at` (s since
+// the gait started), in order, each after the previous one's blend; absent = the wave only.
+//   - {lift_head: {at: 2.0, links: 2}}   raise the front links (angle 30 deg, ramp 1.5 s unless
+//                                        angle_deg / ramp are given) and hold them lifted
+//   - {lower_head: {at: 12.0}}           lower them back into the wave (ramp 1.5 s or `ramp`)
+// Lifts and lowerings alternate, starting with a lift. Whether the servos can hold the lift is
+// the plan's check (exit 4).
+struct ManeuverConfig {
+  enum class Kind { kLiftHead, kLowerHead };
+  Kind kind = Kind::kLiftHead;
+  double at_s = 0;        // >= 0
+  int links = 0;          // lift_head: 1 .. robot.links - 1
+  double angle_deg = 30;  // lift_head: (0, limits.joint_range_deg / 2]
+  double ramp_s = 1.5;    // > 0
+};
+
+// `crossing:` (docs/terrain.md, "The crossing the loop runs"): how the loop runs a crossing of
+// the terrain. The robot has no position sensor: the head's travel is estimated as `stride` per
+// wave cycle (calibrated on a run over a feature: the physics summary's stride line); absent or
+// null = not calibrated, and the loop runs
+// the plain wave over the terrain (said at start-up).
+struct CrossingConfig {
+  std::optional<double> stride_m;  // > 0, m per wave cycle at full amplitude
+  double tolerance = 0.05;         // the estimate's relative error allowed for, [0, 0.9]
+  double margin_m = 0.03;          // m beyond the tolerance before and after a feature, >= 0
+  double ramp_s = 1.0;             // s, each joint's blend into and out of its hold, > 0
+  double lift_deg = 25;            // a step: the head's lift, (0, limits.joint_range_deg / 2]
+  int lift_links = 1;              // links lifted (gap and step), 1 .. robot.links - 1
+  double gap_lift_deg = 25;        // a gap: the head's lift as it reaches across, [0, half range]
+};
+
 struct Config {
   std::string source;  // the file it came from ("" for text parsed directly)
   RobotConfig robot;
@@ -162,6 +223,9 @@ struct Config {
   SimConfig sim;
   TuneConfig tune;
   HttpConfig http;
+  std::vector<TerrainFeatureConfig> terrain;  // empty = the flat floor
+  std::vector<ManeuverConfig> maneuvers;      // empty = the wave only
+  CrossingConfig crossing;
   // The optional sections absent from the file (or empty), in schema order, e.g. {"limits",
   // "loop"}: each took the defaults of the schema. The firmware logs them at start-up, so a
   // forgotten section is seen, not silently replaced. robot and gait are required (an error).

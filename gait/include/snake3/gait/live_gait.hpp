@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <optional>
 
+#include "snake3/gait/crossing_schedule.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/gait/trajectory.hpp"
 
@@ -43,6 +44,10 @@ enum class RetargetRefusal {
   kInPast,        // t0 before the current change's start
   kStopping,      // a stop was requested (the run is ramping to rest)
   kBadParams,     // not finite, alpha <= 0, K_n <= 0, wave speed 0, ramp <= 0
+  kLiftBlending,  // a head lift's (or lowering's) blend is not over at t0
+  kLifted,        // lift_head: the head is lifted already (lower it first)
+  kNotLifted,     // lower_head: the head is not lifted
+  kCrossing,      // a crossing is scheduled and not over at t0 (cross: or a lift is held)
 };
 
 class LiveGait {
@@ -70,6 +75,42 @@ class LiveGait {
   // Changes made so far (0 for the configured gait).
   [[nodiscard]] int changes() const { return changes_; }
 
+  // The head lift (head_lift.hpp): from t0 over ramp the joints blend from the wave to the held
+  // pose head_lift_pose(joints, links, angle) with the weight w(t) = b(u) (the same quintic as a
+  // gait change: angle, speed and acceleration continuous), phi = (1 - w) wave + w pose; the
+  // wave's phase runs on underneath, so lower_head() blends back (w from 1 to 0) into the wave
+  // where it is then. One blend at a time; a gait change may run while the head is lifted.
+  // Planning is check_head_lift()'s and check_lift_blend()'s business. No allocation.
+  [[nodiscard]] RetargetRefusal can_lift_head(double t0_s, int links, double angle_rad,
+                                              double ramp_s) const;
+  RetargetRefusal lift_head(double t0_s, int links, double angle_rad, double ramp_s);
+  [[nodiscard]] RetargetRefusal can_lower_head(double t0_s, double ramp_s) const;
+  RetargetRefusal lower_head(double t0_s, double ramp_s);
+  // The lift's weight at t_s (0: the wave, 1: the held pose) and its current blend.
+  [[nodiscard]] double lift_weight(double t_s) const;
+  [[nodiscard]] int lift_links() const { return lift_links_; }
+  [[nodiscard]] double lift_angle_rad() const { return lift_angle_rad_; }
+  [[nodiscard]] bool head_lifted() const { return lift_to_ > 0.5; }  // lifted or lifting
+  [[nodiscard]] double lift_start_s() const { return lift_t0_s_; }
+  [[nodiscard]] double lift_end_s() const { return lift_t0_s_ + lift_ramp_s_; }
+  [[nodiscard]] int lifts() const { return lifts_; }
+
+  // The crossing (crossing_run.hpp builds the schedule, crossing_schedule.hpp samples it): each
+  // joint blends from the wave into its held poses and back on its own knots, after the head
+  // lift's blend. Refused while a lift is held or blends, while stopping, or while a previous
+  // crossing is not over at the new one's first knot; a gait change or a lift is refused while
+  // a crossing is not over (its timing is the wave's odometry). No allocation.
+  [[nodiscard]] RetargetRefusal can_cross(const CrossingSchedule& s) const;
+  RetargetRefusal cross(const CrossingSchedule& s);
+  [[nodiscard]] const CrossingSchedule& crossing() const { return crossing_; }
+  [[nodiscard]] double crossing_end_s() const { return crossing_.empty() ? 0 : crossing_.end_s(); }
+  [[nodiscard]] int crossings() const { return crossings_; }
+  // The wave's phase psi (rad) and amplitude envelope A at t_s: the odometry's inputs.
+  [[nodiscard]] double wave_phase_rad(double t_s) const;
+  [[nodiscard]] double envelope_at(double t_s) const {
+    return base_.envelope(t_s, base_.stop_time_s(), base_.stop_ramp_s()).a;
+  }
+
   // The GaitParams of the steady gait at `p` (the configured gait with alpha, K_n and the wave
   // speed replaced): what the planner's check() takes for a change.
   [[nodiscard]] GaitParams steady_gait(const LiveParams& p) const;
@@ -91,6 +132,7 @@ class LiveGait {
   [[nodiscard]] Phase to_phase(const LiveParams& p) const;
   // psi and its first two derivatives at t_s.
   void phase(double t_s, double& psi, double& dpsi, double& ddpsi) const;
+  void apply_lift(double t_s, JointSample& out) const;
 
   Trajectory base_{};
   int joints_ = 0;
@@ -103,6 +145,16 @@ class LiveGait {
   double psi0_ = 0;  // psi at t0
   Phase from_{}, to_{};
   int changes_ = 0;
+  // The head lift's blend: weight lift_from_ before lift_t0_s_, lift_to_ after its ramp.
+  double lift_t0_s_ = 0;
+  double lift_ramp_s_ = 0;
+  double lift_from_ = 0, lift_to_ = 0;
+  int lift_links_ = 0;
+  double lift_angle_rad_ = 0;
+  std::array<double, kMaxJoints> lift_pose_{};
+  int lifts_ = 0;
+  CrossingSchedule crossing_{};
+  int crossings_ = 0;
 };
 
 // What check_blend() looked at.
@@ -121,5 +173,14 @@ struct BlendCheck {
 // remedies.
 [[nodiscard]] std::optional<Violation> check_blend(const LiveGait& gait, const Limits& limits,
                                                    BlendCheck* stats = nullptr);
+// The same over [t0_s, t1_s] of whatever `gait` runs (a crossing's span).
+[[nodiscard]] std::optional<Violation> check_window(const LiveGait& gait, const Limits& limits,
+                                                    double t0_s, double t1_s,
+                                                    BlendCheck* stats = nullptr);
+// The same for the current head lift's (or lowering's) blend, [lift_start_s(), lift_end_s()],
+// and a wave period of the pose held after it: the blend's own speed is the distance from the
+// wave to the pose over the ramp (up to 15/8 of it at the ramp's middle).
+[[nodiscard]] std::optional<Violation> check_lift_blend(const LiveGait& gait, const Limits& limits,
+                                                        BlendCheck* stats = nullptr);
 
 }  // namespace snake3::gait

@@ -82,11 +82,39 @@ struct Limits {
   [[nodiscard]] double usable_torque_nm() const { return max_torque_nm * (1.0 - torque_margin); }
 };
 
+// The numbers a real snake robot and its gait can have (docs/architecture.md, "Ranges"). The
+// library computes a wider domain (validate()), but a number outside these is a typing mistake,
+// not a robot: the configuration refuses it naming the key, and so does the operator console.
+struct Ranges {
+  static constexpr double kLinkLengthMinM = 0.01;  // a link: 1 cm .. 1 m
+  static constexpr double kLinkLengthMaxM = 1.0;
+  static constexpr double kLinkMassMinKg = 0.001;  // 1 g .. 10 kg
+  static constexpr double kLinkMassMaxKg = 10.0;
+  static constexpr double kAlphaMaxRad = 1.5707963267948966;  // (0, pi/2]: 90 deg
+  static constexpr double kKnMin = 0.5;  // K_n in [0.5, links / 2]: at least two links a wave
+  static constexpr double kWaveSpeedMinMps = 0.001;  // |s-dot|: 1 mm/s .. 1 m/s
+  static constexpr double kWaveSpeedMaxMps = 1.0;
+  static constexpr double kAccelMinMps2 = 0.001;  // paper a: 1 mm/s^2 .. 1 m/s^2
+  static constexpr double kAccelMaxMps2 = 1.0;
+  static constexpr double kRampMinS = 0.05;  // continuous ramp: 50 ms .. 60 s
+  static constexpr double kRampMaxS = 60.0;
+  static constexpr double kDurationMaxS = 1e7;         // continuous run length (0 = forever)
+  static constexpr double kPaperDurationMaxS = 3600;   // paper T
+  static constexpr double kBodyLengthMinRatio = 0.25;  // L within 0.25 .. 4 x the links' sum
+  static constexpr double kBodyLengthMaxRatio = 4.0;
+  [[nodiscard]] static constexpr double kn_max(int links) { return 0.5 * links; }
+};
+
 // Empty when the parameters describe a chain and gait the library can compute; otherwise a
 // message naming the offending field (e.g. "robot.link_mass[3] must be > 0").
 [[nodiscard]] std::optional<std::string> validate(const RobotParams& robot);
 [[nodiscard]] std::optional<std::string> validate(const RobotParams& robot, const GaitParams& gait);
 [[nodiscard]] std::optional<std::string> validate(const ContactParams& contact);
 [[nodiscard]] std::optional<std::string> validate(const Limits& limits);
+
+// Empty when every number is within Ranges (after validate()); otherwise a message naming the
+// configuration key and the range ("gait.kn must be in 0.5..4.5 (links / 2), got 1e+20").
+[[nodiscard]] std::optional<std::string> validate_ranges(const RobotParams& robot,
+                                                         const GaitParams& gait);
 
 }  // namespace snake3::gait

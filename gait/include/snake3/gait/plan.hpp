@@ -38,6 +38,7 @@
 // sample to its end (settled = false). The paper profile (eq. 49) accelerates and brakes the wave
 // itself, so it is not periodic; it is checked over its own duration T (or its cut, if shorter).
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -51,6 +52,27 @@ inline constexpr double kMinCheckRateHz = 200.0;
 inline constexpr int kSamplesPerWave = 128;
 inline constexpr int kSamplesPerRamp = 128;
 inline constexpr int kMaxSettlePeriods = 16;
+// The most inverse-dynamics samples one check evaluates. The step follows the wave period, so a
+// gait with an absurd K_n or wave speed (or a long one that never settles) would ask for more
+// samples than any run can afford: such a check stops before it starts the stretch that would
+// pass this bound, and its verdict is a refusal (Violation::Kind::kUnchecked), never a pass.
+// A sample costs 1.6 us of CPU on the development PC (bench_gait
+// BM_SampleWithInverseDynamics/9) and, estimated, about a hundred times that on the board's ARM9
+// without an FPU, so the bound is a time bound (0.3 s of CPU on the PC): the shipped gait checks
+// 4 001 samples; a paper profile of gait::Ranges::kPaperDurationMaxS (600 s) at kMinCheckRateHz
+// is 120 001.
+inline constexpr std::size_t kMaxCheckSamples = 200'000;
+// The remedies' bisections together (each try of a changed gait is a whole check) evaluate at
+// most this many samples; a bisection cut short keeps the value it last proved (a remedy that is
+// safe but less tight).
+inline constexpr std::size_t kMaxRemedySamples = 4 * kMaxCheckSamples;
+// How often (in samples) a check asks its cancellation hook whether to stop.
+inline constexpr std::size_t kCancelPollSamples = 256;
+
+// A cancellation hook: called every kCancelPollSamples samples (and before each bisection of
+// the remedies); true stops the check at once with a kUnchecked verdict (kCancelled). The
+// firmware passes one that reads its stop signals; the library knows nothing of signals.
+using Cancel = std::function<bool()>;
 
 // Per joint, our numbering (index i-1 = joint i): peaks of |phi|, |phi-dot|, |tau|, when they
 // occur, and the margin left to each limit (limit - peak; negative = violated).
@@ -81,7 +103,15 @@ struct Remedy {
 };
 
 struct Violation {
-  enum class Kind { kJointRange, kJointSpeed, kJointTorque, kStability };
+  // kUnchecked: the gait was not verified (see `unchecked`), so it is refused whatever its
+  // motion would be; `value` is the samples the rule asks for (kTooManySamples) or those done.
+  enum class Kind { kJointRange, kJointSpeed, kJointTorque, kStability, kUnchecked };
+  enum class Unchecked {
+    kNone,
+    kNoSamples,       // the rule gave no sample to check (nothing was verified)
+    kTooManySamples,  // more than kMaxCheckSamples (limit = the bound)
+    kCancelled,       // the cancellation hook asked to stop
+  };
   Kind kind = Kind::kJointTorque;
   int joint = 0;     // our numbering (1-based); 0 for the whole body (stability)
   double t_s = 0;    // when the worst excess happens
@@ -98,7 +128,8 @@ struct Violation {
   double fix_alpha_rad = 0;
   double fix_wave = 0;
   Param fix_wave_param = Param::kWaveSpeed;
-  double fix_ramp_s = 0;  // continuous profile: the shortest ramp that passes
+  double fix_ramp_s = 0;                   // continuous profile: the shortest ramp that passes
+  Unchecked unchecked = Unchecked::kNone;  // kind == kUnchecked: why
 };
 
 // What a run adds to the gait: a cut (a stop ramp that ends at cut_s, the run's length when it
@@ -122,6 +153,7 @@ struct Check {
   int periods = 0;                     // whole periods checked at full amplitude
   int tip_count = 0;                   // samples where the body tipped
   double min_stability_margin_m = 0;
+  bool cancelled = false;  // the cancellation hook stopped it (a kUnchecked verdict)
 };
 
 // The check step of the cruise and of a ramp of length ramp_s (see the rule above): the largest
@@ -131,18 +163,18 @@ struct Check {
                                   double span_s);
 
 // Check the whole gait (with the run's cut and stop) against the limits; with its remedies when
-// refused. Preconditions: every validate() of params.hpp is empty.
+// refused. Preconditions: every validate() of params.hpp is empty. Whatever the numbers, it
+// ends: at most kMaxCheckSamples samples for the verdict, and as many for each of the remedies'
+// bisection steps; a check that verified nothing (no sample, the bound, `cancel`) is refused.
 [[nodiscard]] Check check(const RobotParams& robot, const GaitParams& gait,
                           const ContactParams& contact, const Limits& limits,
-                          const RunSpan& span = {});
+                          const RunSpan& span = {}, const Cancel& cancel = {});
 
 // Only the verdict (stops at the first sample that breaks a limit, no remedies): what the
 // bisection for the remedies evaluates. Empty when every limit holds.
-[[nodiscard]] std::optional<Violation> first_violation(const RobotParams& robot,
-                                                       const GaitParams& gait,
-                                                       const ContactParams& contact,
-                                                       const Limits& limits,
-                                                       const RunSpan& span = {});
+[[nodiscard]] std::optional<Violation> first_violation(
+    const RobotParams& robot, const GaitParams& gait, const ContactParams& contact,
+    const Limits& limits, const RunSpan& span = {}, const Cancel& cancel = {});
 
 // Every sample of a gait, for printing and plotting.
 class Plan {
