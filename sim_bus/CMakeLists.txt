@@ -10,6 +10,8 @@ add_library(snake3_sim_bus STATIC
 target_include_directories(snake3_sim_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snake3_sim_bus PUBLIC snake3_hal PRIVATE yaml-cpp)
 snake3_target_defaults(snake3_sim_bus)
+# The chain file's reader runs once: built for size on the board (cmake/Snake3ColdCode.cmake).
+snake3_cold_code(SOURCES src/chain_config.cpp)
 
 # The simple backend's body: the planner's inverse dynamics (gait/) as the chain's load model, so
 # the virtual servos carry the torques a gait needs (snake3/sim/dynamics_load_model.hpp).

@@ -9,12 +9,16 @@
 // (default: the servos' initial rate). Each servo hears the master only while its Baud Rate
 // register gives a rate within 3 % of the bus baud: write Baud Rate 34 (57 142 bps) to a servo
 // of a 1 Mbps chain and it goes silent, as a real one would; start the daemon with
-// --master-baud 57600 to talk to it again.
+// --master-baud 57600 to talk to it again. With --follow-line-rate the bus baud is instead the
+// rate the master last set on its side of the pty (termios2, read before each chunk it sends):
+// a master that moves the servos to a new rate and then switches its port (`snake3 set-baud`)
+// is heard at the new rate, as on a real wire.
 //
 // Time is hal::LinuxClock (CLOCK_MONOTONIC) from start-up: motion, alarms and faults (--silent
 // 3@2.5) follow it.
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
@@ -49,6 +53,7 @@
 #include "snake3/physics/from_config.hpp"
 #endif
 #include "snake3/hal/linux_clock.hpp"
+#include "snake3/hal/tty_device.hpp"
 #include "snake3/sim/chain.hpp"
 #include "snake3/sim/chain_config.hpp"
 
@@ -111,13 +116,15 @@ struct Options {
   std::optional<std::vector<int>> ids;
   std::optional<long long> baud;
   std::optional<std::uint32_t> master_baud;
-  bool echo = false, wire_timing = false;
+  bool echo = false, wire_timing = false, follow_line_rate = false;
   std::optional<std::uint64_t> seed;
   std::optional<double> drop, corrupt, corrupt_replies;
   std::optional<long long> delay_us;
   std::vector<sim::TimedFault> silent, stuck, torque_off, brownout;
   std::vector<sim::AlarmFault> alarms;
   std::optional<double> vanish_at;
+  // SCHED_FIFO priority asked for (0: none, stay at normal priority).
+  int rt_priority = 40;
 };
 
 // Validators: each value is checked by the same function that converts it after parsing, so
@@ -195,6 +202,8 @@ std::optional<int> parse_args(int argc, char** argv, Options& o) {
   app.add_option_function<std::string>("--link", text(o.link),
                                        "make a symlink PATH -> the slave pty (removed at exit)")
       ->type_name("PATH");
+  app.add_flag("--follow-line-rate", o.follow_line_rate,
+               "the master's rate is the one it sets on the pty (termios2), not --master-baud");
   app.add_flag("--echo", o.echo, "send every received byte back first (TX/RX-tied wiring)");
   app.add_flag("--wire-timing", o.wire_timing,
                "hold each reply for its return delay and wire time");
@@ -262,6 +271,13 @@ std::optional<int> parse_args(int argc, char** argv, Options& o) {
          "close the pty at T s: the bus disappears")
       ->type_name("T")
       ->check(number_in(0.0, std::numeric_limits<double>::max(), "a time >= 0 s"));
+  app.add_option_function<std::string>(
+         "--rt-priority",
+         [&o](const std::string& v) { o.rt_priority = static_cast<int>(*to_int(v)); },
+         "SCHED_FIFO priority to ask for (default 40, below snake3's loop at 50; 0: normal "
+         "priority); what was granted is logged")
+      ->type_name("N")
+      ->check(integer_in(0, 99));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -279,6 +295,20 @@ std::optional<int> parse_args(int argc, char** argv, Options& o) {
     }
   }
   return std::nullopt;
+}
+
+// Asks for SCHED_FIFO at `priority` (0: asks nothing) and says what it got, in one line: the
+// servos' replies then wait for no ordinary work on a loaded host (the pty's own kernel work
+// still runs at normal priority).
+std::string enter_realtime(int priority) {
+  if (priority == 0) return "normal priority (--rt-priority 0)";
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    return std::string("SCHED_FIFO priority ") + std::to_string(priority) + " refused (" +
+           std::strerror(errno) + "): normal priority (run as root or with CAP_SYS_NICE)";
+  }
+  return std::string("SCHED_FIFO priority ") + std::to_string(priority);
 }
 
 bool set_raw(int fd) {
@@ -410,6 +440,10 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
+  const std::string rt = enter_realtime(opt.rt_priority);
+  std::fprintf(stderr, "dxl-sim: %s\n", rt.c_str());
+  if (log) log->info("realtime: {}", rt);
+
   // Fault times count from the moment the path is printed.
   const snake3::hal::LinuxClock clock;
   const Nanos start = clock.now();
@@ -455,8 +489,8 @@ int main(int argc, char** argv) {
     });
   }
 
-  const Nanos byte_time = snake3::hal::wire_time(1, cfg.bus_baud);
-  const Nanos burst_gap = byte_time + byte_time / 2;
+  Nanos byte_time = snake3::hal::wire_time(1, cfg.bus_baud);
+  Nanos burst_gap = byte_time + byte_time / 2;
   Nanos last_in{0};
   bool vanished = false;
   std::uint8_t buf[4096];
@@ -493,6 +527,17 @@ int main(int argc, char** argv) {
     if (vanished) continue;
     if (pr > 0 && (pfd.revents & POLLIN) != 0) {
       const ssize_t n = ::read(master, buf, sizeof buf);
+      if (n > 0 && opt.follow_line_rate) {
+        // The slave's settings are the master program's: its rate is the one it talks at.
+        const std::uint32_t rate = snake3::hal::tty::line_rate(slave);
+        if (rate != 0 && rate != chain.bus_baud()) {
+          if (log) {
+            log->info("{:.6f} line rate {} -> {} bps", static_cast<double>(now.count()) * 1e-9,
+                      chain.bus_baud(), rate);
+          }
+          chain.set_bus_baud(rate);
+        }
+      }
       if (n > 0) {
         // The chunk's bytes arrived back to back, the last one now.
         const auto count = static_cast<std::size_t>(n);

@@ -96,6 +96,7 @@ bool Ax12Servo::wheel_mode() const {
 }
 
 hal::Nanos Ax12Servo::response_latency() const {
+  if (ignores_return_delay_) return kMinLatency;
   const hal::Nanos d = std::chrono::microseconds(2 * static_cast<int>(mem_[reg::kReturnDelayTime]));
   return std::max(d, kMinLatency);
 }
@@ -278,9 +279,20 @@ std::uint8_t Ax12Servo::write_block(std::uint8_t addr, std::span<const std::uint
   return 0;
 }
 
+bool Ax12Servo::set_worn_eeprom(std::uint8_t address) {
+  const RegSpec* r = reg_covering(address);
+  if (r == nullptr || r->area != RegArea::kEeprom) return false;
+  worn_eeprom_ |= 1U << address;
+  return true;
+}
+
 void Ax12Servo::apply_block(std::uint8_t addr, std::span<const std::uint8_t> data) {
   const auto end = static_cast<std::size_t>(addr) + data.size();
-  for (std::size_t i = 0; i < data.size(); ++i) mem_[addr + i] = data[i];
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const std::size_t a = addr + i;
+    if (a < 32 && (worn_eeprom_ >> a & 1U) != 0) continue;  // a worn cell keeps its value
+    mem_[a] = data[i];
+  }
   const auto touches = [&](std::uint8_t a) { return a >= addr && a < end; };
   if ((touches(reg::kTorqueLimit) || touches(reg::kTorqueLimit + 1)) &&
       reg(reg::kTorqueLimit) != 0) {
@@ -391,7 +403,8 @@ std::optional<Reply> Ax12Servo::execute(const Instruction& pkt, hal::Nanos t) {
   if (do_reset) {
     factory_reset();  // ID back to 1, 1 Mbps, delay 250, level 2, lock cleared
   }
-  if (broadcast) return std::nullopt;  // executes, never replies, whatever the level
+  // Executes, never replies, whatever the level (unless faulty: FaultConfig::answer_broadcast).
+  if (broadcast && !answers_broadcast_) return std::nullopt;
   const bool replies = pkt.instruction == inst::kPing ||
                        (pkt.instruction == inst::kRead && level >= 1) || level >= 2;
   if (!replies) return std::nullopt;

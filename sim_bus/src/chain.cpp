@@ -27,13 +27,27 @@ Chain::Chain(const ChainConfig& cfg)
 void Chain::refit_servos() {
   servos_.clear();
   servos_.reserve(servo_configs_.size());
+  bad_checksum_.clear();
+  const auto listed = [](const std::vector<std::uint8_t>& ids, std::uint8_t id) {
+    return std::find(ids.begin(), ids.end(), id) != ids.end();
+  };
   for (const auto& sc : servo_configs_) {
     Ax12Servo s(sc.id, servo_options_);
     auto regs = sc.registers;
     std::stable_sort(regs.begin(), regs.end(),
                      [](const auto& a, const auto& b) { return a.first < b.first; });
     for (const auto& [addr, value] : regs) (void)s.poke(addr, value);
+    s.set_ignores_return_delay(listed(faults_.ignore_return_delay, sc.id));
+    s.set_answers_broadcast(listed(faults_.answer_broadcast, sc.id));
+    for (const auto& f : faults_.worn_eeprom) {
+      if (f.id == sc.id) (void)s.set_worn_eeprom(f.address);  // checked when the config was read
+    }
+    double bad = 0.0;
+    for (const auto& f : faults_.bad_checksum) {
+      if (f.id == sc.id) bad = f.probability;
+    }
     servos_.push_back(s);
+    bad_checksum_.push_back(bad);
   }
   decoder_.reset();
 }
@@ -207,7 +221,8 @@ void Chain::handle_packet(const Instruction& pkt, hal::Nanos t) {
     const std::size_t n = pkt.serialize(raw);
     observer_(PacketEvent{t, true, std::span<const std::uint8_t>(raw.data(), n), ""});
   }
-  for (auto& s : servos_) {
+  for (std::size_t i = 0; i < servos_.size(); ++i) {
+    Ax12Servo& s = servos_[i];
     if (s.silent()) continue;
     if (!baud_compatible(s.bps(), bus_baud_)) {
       ++stats_.unheard;
@@ -215,11 +230,11 @@ void Chain::handle_packet(const Instruction& pkt, hal::Nanos t) {
     }
     // A servo answers a SYNC_WRITE only through its own entry; every other packet by ID.
     if (pkt.id != kBroadcast && pkt.id != s.id()) continue;
-    if (auto r = s.execute(pkt, t)) schedule_reply(*r, t);
+    if (auto r = s.execute(pkt, t)) schedule_reply(*r, t, bad_checksum_[i]);
   }
 }
 
-void Chain::schedule_reply(const Reply& r, hal::Nanos t_end) {
+void Chain::schedule_reply(const Reply& r, hal::Nanos t_end, double bad_checksum) {
   StatusBytes sb = encode_status(r.id, r.error, std::span(r.params.data(), r.param_count));
   const hal::Nanos bt = hal::wire_time(1, bus_baud_);
   const hal::Nanos start = t_end + faults_.reply_delay + (wire_timing_ ? r.latency : hal::Nanos{0});
@@ -244,6 +259,11 @@ void Chain::schedule_reply(const Reply& r, hal::Nanos t_end) {
         corrupted = true;
       }
     }
+  }
+  if (bad_checksum > 0.0 && rng_.uniform() < bad_checksum) {
+    sb.bytes[sb.size - 1] = static_cast<std::uint8_t>(sb.bytes[sb.size - 1] ^ 0xA5U);
+    ++stats_.bad_checksums;
+    corrupted = true;
   }
   ++stats_.replies;
   if (observer_)

@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "snake3/core/input_file.hpp"
+
 namespace snake3::sim {
 
 ChainConfig ChainConfig::with_ids(const std::vector<int>& ids) {
@@ -175,7 +177,8 @@ ChainConfig parse(const YAML::Node& root, const std::string& origin) {
   if (const auto f = root["faults"]) {
     check_keys(origin, f, "faults",
                {"drop", "corrupt", "corrupt_replies", "delay_us", "silent", "stuck", "alarm",
-                "torque_off", "brownout", "vanish_at"});
+                "torque_off", "brownout", "vanish_at", "ignore_return_delay", "answer_broadcast",
+                "bad_checksum", "worn_eeprom"});
     if (f["drop"]) c.faults.drop_probability = probability(origin, f["drop"], "faults.drop");
     if (f["corrupt"]) {
       c.faults.corrupt_probability = probability(origin, f["corrupt"], "faults.corrupt");
@@ -220,6 +223,47 @@ ChainConfig parse(const YAML::Node& root, const std::string& origin) {
       }
     }
     if (f["vanish_at"]) c.faults.vanish_at = seconds(origin, f["vanish_at"], "faults.vanish_at");
+    const auto id_list = [&](const char* key, std::vector<std::uint8_t>& out) {
+      if (!f[key]) return;
+      const auto list = f[key];
+      const std::string where = std::string("faults.") + key;
+      if (!list.IsSequence()) fail_at(origin, list, where, "must be a list of servo IDs");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        out.push_back(servo_id(origin, list[i], where + "[" + std::to_string(i) + "]"));
+      }
+    };
+    id_list("ignore_return_delay", c.faults.ignore_return_delay);
+    id_list("answer_broadcast", c.faults.answer_broadcast);
+    if (const auto list = f["bad_checksum"]) {
+      if (!list.IsSequence()) fail_at(origin, list, "faults.bad_checksum", "must be a list");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string where = "faults.bad_checksum[" + std::to_string(i) + "]";
+        check_keys(origin, list[i], where, {"id", "probability"});
+        if (!list[i]["id"] || !list[i]["probability"]) {
+          fail_at(origin, list[i], where, "needs id and probability");
+        }
+        c.faults.bad_checksum.push_back(
+            {servo_id(origin, list[i]["id"], where + ".id"),
+             probability(origin, list[i]["probability"], where + ".probability")});
+      }
+    }
+    if (const auto list = f["worn_eeprom"]) {
+      if (!list.IsSequence()) fail_at(origin, list, "faults.worn_eeprom", "must be a list");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string where = "faults.worn_eeprom[" + std::to_string(i) + "]";
+        check_keys(origin, list[i], where, {"id", "address"});
+        if (!list[i]["id"] || !list[i]["address"])
+          fail_at(origin, list[i], where, "needs id and address");
+        const auto a = as<int>(origin, list[i]["address"], where + ".address");
+        const RegSpec* r = a >= 0 && a < 256 ? reg_covering(static_cast<std::uint8_t>(a)) : nullptr;
+        if (r == nullptr || r->area != RegArea::kEeprom) {
+          fail_at(origin, list[i]["address"], where + ".address",
+                  "must be the address of an EEPROM register (0..23)");
+        }
+        c.faults.worn_eeprom.push_back(
+            {servo_id(origin, list[i]["id"], where + ".id"), static_cast<std::uint8_t>(a)});
+      }
+    }
   }
   return c;
 }
@@ -238,11 +282,10 @@ Result<ChainConfig, std::string> parse_chain_config(const std::string& yaml_text
 }
 
 Result<ChainConfig, std::string> load_chain_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return fail(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_chain_config(ss.str(), path);
+  // A regular file of at most 1 MiB, decided before it is read.
+  auto text = read_input_file(path);
+  if (!text) return fail(path + ": " + text.error());
+  return parse_chain_config(*text, path);
 }
 
 }  // namespace snake3::sim

@@ -1,5 +1,6 @@
 #include "snake3/physics/from_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -23,6 +24,24 @@ Result<PhysicsInputs, config::ConfigError> from_config(const config::Config& c, 
   p.world.mu = c.contact.mu;
   p.world.gravity_mps2 = c.contact.gravity_mps2;
   p.world.joint_range_rad = c.limits.joint_range_deg / 2.0 * M_PI / 180.0;
+  if (!c.terrain.empty()) {
+    // The terrain as floor blocks (x = distance ahead of the head's start) over a trench bottom
+    // deeper than the robot is tall below the lowest floor, so a link that drops into a gap is
+    // seen (World::touches_bottom).
+    double x = -50.0, level = 0.0, lowest = 0.0;
+    for (const auto& f : c.terrain) {
+      if (f.at_m > x) p.world.floor_boxes.push_back({x, f.at_m, level});
+      if (f.kind == config::TerrainFeatureConfig::Kind::kGap) {
+        x = f.at_m + f.size_m;
+      } else {
+        level += f.size_m;
+        x = f.at_m;
+      }
+      lowest = std::min(lowest, level);
+    }
+    p.world.floor_boxes.push_back({x, 50.0, level});
+    p.world.trench_bottom_z_m = lowest - std::max(0.1, 2.0 * c.robot.height_m);
+  }
   if (timestep_s > 0.0) {
     p.world.timestep_s = timestep_s;
     p.world.contact_timeconst_s = std::max(p.world.contact_timeconst_s, 2.0 * timestep_s);

@@ -58,6 +58,11 @@ std::string validate(const BodyParams& body, const WorldParams& world) {
   if (!(body.joint_axis_height_m > 0.0) || body.joint_axis_height_m >= body.height_m) {
     return "joint_axis_height must lie inside the link (0 < h_axis < height)";
   }
+  for (const FloorBox& f : world.floor_boxes) {
+    if (!(f.x1_m > f.x0_m) || !(f.top_z_m > world.trench_bottom_z_m)) {
+      return "a floor block must have a length and stand above the trench bottom";
+    }
+  }
   if (!(world.mu >= 0.0)) return "mu must be >= 0";
   if (!(world.gravity_mps2 >= 0.0)) return "gravity must be >= 0";
   if (!(world.timestep_s > 0.0) || world.timestep_s > 0.01) return "timestep must be in (0, 10 ms]";
@@ -101,9 +106,25 @@ std::string generate_mjcf(const BodyParams& body, const WorldParams& world) {
                 num(4.0 * world.timestep_s) + " 1\" solimplimit=\"0.95 0.99 0.001\"/>\n");
   append(x, "  </default>\n");
   append(x, "  <worldbody>\n");
-  append(x,
-         "    <geom name=\"floor\" type=\"plane\" size=\"50 50 0.1\" contype=\"1\" "
-         "conaffinity=\"2\" rgba=\"0.5 0.5 0.5 1\"/>\n");
+  if (world.floor_boxes.empty()) {
+    append(x,
+           "    <geom name=\"floor\" type=\"plane\" size=\"50 50 0.1\" contype=\"1\" "
+           "conaffinity=\"2\" rgba=\"0.5 0.5 0.5 1\"/>\n");
+  } else {
+    // The terrain: the gaps' bottom as the plane, the floor's blocks standing on it.
+    append(x, "    <geom name=\"floor\" type=\"plane\" pos=\"0 0 " + num(world.trench_bottom_z_m) +
+                  "\" size=\"50 50 0.1\" contype=\"1\" conaffinity=\"2\" "
+                  "rgba=\"0.3 0.3 0.3 1\"/>\n");
+    for (std::size_t b = 0; b < world.floor_boxes.size(); ++b) {
+      const FloorBox& f = world.floor_boxes[b];
+      const double hx = (f.x1_m - f.x0_m) / 2.0;
+      const double hz = (f.top_z_m - world.trench_bottom_z_m) / 2.0;
+      append(x, "    <geom name=\"ground" + std::to_string(b) + "\" type=\"box\" pos=\"" +
+                    num(f.x0_m + hx) + " 0 " + num(world.trench_bottom_z_m + hz) + "\" size=\"" +
+                    num(hx) + " 1 " + num(hz) +
+                    "\" contype=\"1\" conaffinity=\"2\" rgba=\"0.5 0.5 0.5 1\"/>\n");
+    }
+  }
 
   std::string indent = "    ";
   for (int i = 0; i < n; ++i) {

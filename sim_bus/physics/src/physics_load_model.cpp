@@ -84,9 +84,14 @@ void PhysicsLoadModel::back_drive(hal::Nanos t, std::span<const sim::JointState>
       velocity_units_per_s[i] = 0.0;
       continue;
     }
+    // The horn lands on the body's angle extrapolated at the joint's own speed from the last
+    // physics step to t. A piece shorter than half a physics step (a read answered right after
+    // the previous one) steps no physics: the horn then keeps the joint's speed instead of
+    // standing still, so Present Speed follows the motion whatever the reads' timing.
     const JointServo& js = servos_[static_cast<std::size_t>(j)];
-    const double target =
-        512.0 + js.offset_units + js.direction * world_->joint(j).angle_rad / kRadPerUnit;
+    const JointState q = world_->joint(j);
+    const double angle = q.angle_rad + q.speed_radps * (seconds(t) - world_->time_s());
+    const double target = 512.0 + js.offset_units + js.direction * angle / kRadPerUnit;
     velocity_units_per_s[i] = (target - chain[i].position_units) / dt;
   }
 }

@@ -66,6 +66,9 @@ Result<std::unique_ptr<World>, PhysicsError> World::create(const BodyParams& bod
   w->demand_nm_.assign(nj, 0.0);
   w->peak_nm_.assign(nj, 0.0);
   w->servo_.assign(nj, ServoSettings{});
+  w->terrain_ = !world.floor_boxes.empty();
+  w->bottom_geom_ = mj_name2id(w->model_, mjOBJ_GEOM, "floor");
+  w->link_length_m_ = body.link_length_m;
   mj_forward(w->model_, w->data_);
   return w;
 }
@@ -157,7 +160,7 @@ double World::take_peak_torque(int joint) {
   return p;
 }
 
-Vec3 World::com() {
+void World::refresh_kinematics() {
   if (kinematics_stale_) {
     // mj_step leaves the derived quantities of the state *before* the integration; bring
     // positions and the subtree CoM up to the current qpos.
@@ -165,6 +168,34 @@ Vec3 World::com() {
     mj_comPos(model_, data_);
     kinematics_stale_ = false;
   }
+}
+
+Vec3 World::axis_point(int p) {
+  refresh_kinematics();
+  const int link = std::min(p, joints_);  // body ids: 1 = link1 (world = 0)
+  const int id = link + 1;
+  double x = data_->xpos[3 * id], z = data_->xpos[3 * id + 2];
+  if (p > joints_) {
+    // The tail's rear axis: -l along the tail link's own x axis (xmat is row-major 3x3).
+    const double l = link_length_m_[static_cast<std::size_t>(joints_)];
+    x -= l * data_->xmat[9 * id + 0];
+    z -= l * data_->xmat[9 * id + 6];
+  }
+  return Vec3{x, data_->xpos[3 * id + 1], z};
+}
+
+bool World::touches_bottom() const {
+  if (!terrain_) return false;
+  for (int i = 0; i < data_->ncon; ++i) {
+    if (data_->contact[i].geom1 == bottom_geom_ || data_->contact[i].geom2 == bottom_geom_) {
+      return true;
+    }
+  }
+  return false;
+}
+
+Vec3 World::com() {
+  refresh_kinematics();
   const int root = 1;  // link1: its subtree is the whole robot
   return Vec3{data_->subtree_com[3 * root], data_->subtree_com[3 * root + 1],
               data_->subtree_com[3 * root + 2]};

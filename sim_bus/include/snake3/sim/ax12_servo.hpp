@@ -105,6 +105,12 @@ class Ax12Servo {
   [[nodiscard]] bool stuck() const { return stuck_; }
   void set_silent(bool on) { silent_ = on; }
   [[nodiscard]] bool silent() const { return silent_; }
+  // Protocol violations (FaultConfig): no return delay kept; replies to broadcast packets.
+  void set_ignores_return_delay(bool on) { ignores_return_delay_ = on; }
+  void set_answers_broadcast(bool on) { answers_broadcast_ = on; }
+  // An EEPROM cell (address < 24) that WRITE, REG_WRITE + ACTION and SYNC_WRITE no longer change
+  // (FaultConfig::worn_eeprom); RESET still writes its factory value. False for a RAM address.
+  bool set_worn_eeprom(std::uint8_t address);
   // Torque Enable written 0 from outside the master (another program, a technician): the same
   // effect as the instruction WRITE_DATA(24, 0) - the horn goes limp where it is.
   void torque_off();
@@ -142,6 +148,9 @@ class Ax12Servo {
   unsigned shutdowns_ = 0;
   bool stuck_ = false;
   bool silent_ = false;
+  bool ignores_return_delay_ = false;
+  bool answers_broadcast_ = false;
+  std::uint32_t worn_eeprom_ = 0;  // bit a: EEPROM address a is worn
 };
 
 }  // namespace snake3::sim

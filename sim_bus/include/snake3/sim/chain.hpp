@@ -136,7 +136,7 @@ class Chain {
   // Counters for tests and the daemon's summary.
   struct Stats {
     std::uint64_t packets_in = 0, replies = 0, dropped = 0, corrupted_bytes = 0, collisions = 0,
-                  unheard = 0;
+                  unheard = 0, bad_checksums = 0;
   };
   [[nodiscard]] const Stats& stats() const { return stats_; }
 
@@ -150,7 +150,7 @@ class Chain {
   void step_motion(hal::Nanos t);
   void motion_piece(hal::Nanos t);
   void handle_packet(const Instruction& pkt, hal::Nanos t);
-  void schedule_reply(const Reply& r, hal::Nanos t_end);
+  void schedule_reply(const Reply& r, hal::Nanos t_end, double bad_checksum);
   void insert_output(TimedByte tb, hal::Nanos byte_time);
   void apply_event(const TimedEvent& e);
   void add_event(TimedEvent e);
@@ -158,6 +158,7 @@ class Chain {
   std::vector<ServoConfig> servo_configs_;
   ServoOptions servo_options_;
   std::vector<Ax12Servo> servos_;
+  std::vector<double> bad_checksum_;  // per servo: FaultConfig::bad_checksum's probability
   SimpleLoadModel simple_;
   LoadModel* load_model_ = &simple_;
   std::vector<JointState> joints_;

@@ -20,6 +20,11 @@
 //     torque_off: [{id: 5, at: 3.0}]        # Torque Enable 0, as another program would write
 //     brownout:   [{id: 6, at: 3.0}]        # RAM back to its power-on values, EEPROM kept
 //     vanish_at: 10.0          # the bus disappears (the pty closes)
+//     # Servos that break Protocol 1.0 (what `snake3 conformance` must catch):
+//     ignore_return_delay: [3]                   # answer at once, whatever register 5 says
+//     answer_broadcast: [2]                      # reply to broadcast instructions too
+//     bad_checksum: [{id: 4, probability: 0.05}]  # a reply's checksum wrong now and then
+//     worn_eeprom: [{id: 2, address: 5}]          # an EEPROM cell a WRITE no longer changes
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -42,6 +47,20 @@ struct AlarmFault {
   hal::Nanos at{0};
 };
 
+// A servo whose replies carry a wrong checksum byte with `probability` each.
+struct BadChecksumFault {
+  std::uint8_t id = 0;
+  double probability = 0.0;
+};
+
+// An EEPROM cell of a servo that a WRITE no longer changes (worn out, or a clone that does not
+// store it): the write is acknowledged as usual and the cell keeps its value. The servo's own
+// RESET still puts the factory value there.
+struct WornEepromFault {
+  std::uint8_t id = 0;
+  std::uint8_t address = 0;
+};
+
 struct FaultConfig {
   double drop_probability = 0.0;
   double corrupt_probability = 0.0;  // per reply BYTE: a bit of it flipped
@@ -59,6 +78,13 @@ struct FaultConfig {
   // present, every RAM register back to its power-on value, EEPROM kept).
   std::vector<TimedFault> brownout;
   std::optional<hal::Nanos> vanish_at;
+  // Protocol violations, each bound to the servo with that ID at start (they follow it when
+  // its ID is written): replies with no return delay (the minimum latency, whatever register 5
+  // holds), replies to broadcast packets, replies whose checksum is wrong now and then.
+  std::vector<std::uint8_t> ignore_return_delay;
+  std::vector<std::uint8_t> answer_broadcast;
+  std::vector<BadChecksumFault> bad_checksum;
+  std::vector<WornEepromFault> worn_eeprom;
 };
 
 struct ServoConfig {

@@ -40,8 +40,18 @@ struct BodyParams {
 // n equal links, uniform (CoM at mid-link, I = m l^2 / 12): the FUM Snake-3 defaults.
 [[nodiscard]] BodyParams uniform_body(int links, double link_length_m, double link_mass_kg);
 
+// A block of floor (the terrain, docs/terrain.md): x from x0 to x1 (m, head first = +x, the head's
+// front at x = 0 at the start), its top at top_z (m).
+struct FloorBox {
+  double x0_m = 0, x1_m = 0, top_z_m = 0;
+};
+
 // The world around it and how it is integrated.
 struct WorldParams {
+  // Empty: the flat floor, a plane at z = 0. Otherwise the floor is these boxes over a plane at
+  // trench_bottom_z_m, the bottom of every gap between them (named "floor" either way).
+  std::vector<FloorBox> floor_boxes;
+  double trench_bottom_z_m = 0;
   double mu = 0.3;             // Coulomb friction, link on floor (contact.mu)
   double gravity_mps2 = 9.81;  // contact.gravity
   double joint_range_rad = 125.0 * 3.14159265358979323846 / 360.0;  // ± half of limits.joint_range

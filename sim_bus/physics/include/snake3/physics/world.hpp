@@ -80,6 +80,13 @@ class World {
   [[nodiscard]] double head_pitch_rad() const;
   // Number of active contacts (link geoms on the floor) after the last step.
   [[nodiscard]] int contacts() const;
+  // Whether a link touches the plane under the terrain (the bottom of a gap) after the last step;
+  // false on the flat floor (the plane is the floor there).
+  [[nodiscard]] bool touches_bottom() const;
+  // Point p of the body's axis line (m, world frame): p = 0 the head's front joint axis (the
+  // head tip's), p = 1..links-1 joint p, p = links the tail's rear axis. Neither allocates nor
+  // throws.
+  [[nodiscard]] Vec3 axis_point(int p);
 
  private:
   World() = default;
@@ -95,6 +102,10 @@ class World {
   std::vector<double> goal_rad_, torque_nm_, duty_, demand_nm_, peak_nm_;
   std::vector<ServoSettings> servo_;
   bool kinematics_stale_ = true;
+  bool terrain_ = false;  // the floor is blocks over a trench bottom
+  int bottom_geom_ = -1;
+  std::vector<double> link_length_m_;
+  void refresh_kinematics();
   double work_j_ = 0.0;
 };
 
