@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "src/cli.hpp"
-#include "src/command.hpp"
+#include "cli/cli.hpp"
+#include "commands/command.hpp"
 
 #ifndef SNAKE3_VERSION
 #define SNAKE3_VERSION "unknown"
