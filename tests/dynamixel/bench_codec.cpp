@@ -1,7 +1,8 @@
 // Google Benchmark: encoding the per-tick SYNC_WRITE (goal + speed to 8 servos), parsing a
-// stream of status packets (READ replies of position, speed and load), and one whole
-// Bus::read transaction of 2 bytes on an in-memory port (the driver's own cost: encoding, the
-// port calls, the deadline, the parse, the latency estimate; no system call).
+// stream of status packets (READ replies of position, speed and load; whole, and in pieces as a
+// UART or the vendor's SDK hands them over), and one whole Bus::read transaction of 2 bytes on an
+// in-memory port (the driver's own cost: encoding, the port calls, the deadline, the parse, the
+// latency estimate; no system call).
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -78,6 +79,73 @@ void BM_ParseStatusStream(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(stream.size()));
 }
 
+// The same 64 replies fed to the parser one whole packet at a time (Arg 1), in two halves
+// (Arg 2, each half one feed), in four pieces of 3 bytes (Arg 4) and byte by byte (Arg 12):
+// a UART driver hands a reply over in pieces. Per packet; compare Arg 2 with Arg 1.
+void BM_ParseStatusInPieces(benchmark::State& state) {
+  std::vector<std::uint8_t> stream;
+  for (int k = 0; k < 64; ++k) {
+    const auto id = static_cast<std::uint8_t>(1 + k % 8);
+    std::vector<std::uint8_t> p{
+        0xFF, 0xFF, id,   8,    0x00, lo_byte(static_cast<std::uint16_t>(500 + k)),
+        0x01, 0x10, 0x00, 0x20, 0x04};
+    p.push_back(checksum(std::span<const std::uint8_t>(p).subspan(2)));
+    stream.insert(stream.end(), p.begin(), p.end());
+  }
+  const auto pieces = static_cast<std::size_t>(state.range(0));
+  const std::size_t piece = 12 / pieces;
+  const std::span<const std::uint8_t> all(stream);
+  StatusParser parser;
+  std::uint64_t sum = 0;
+  for (auto _ : state) {
+    for (std::size_t off = 0; off < all.size(); off += piece) {
+      parser.feed(all.subspan(off, piece), [&](const StatusPacket& s) { sum += s.param_data[0]; });
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  if (parser.stats().packets != 64U * static_cast<std::uint64_t>(state.iterations()))
+    state.SkipWithError("a packet was lost");
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 64);
+}
+
+// The way ROBOTIS' DynamixelSDK reads a status packet: 6 bytes (header, ID, LEN, error and one
+// parameter), then the rest. Range 0: parameters a reply (2: a READ of Present Position, 8
+// bytes, fed 6 + 2; 6: the loop's READ(36, 6), 12 bytes, fed 6 + 6, the same feeds as
+// BM_ParseStatusInPieces/2). Range 1: 0 feeds each packet whole (one call a packet, the
+// reference), 1 feeds it 6 bytes and then the rest. 64 packets from IDs 1..8; compare /1 with
+// /0 of the same size.
+void BM_ParseStatusSixThenRest(benchmark::State& state) {
+  const auto params = static_cast<std::size_t>(state.range(0));
+  const bool split = state.range(1) != 0;
+  std::vector<std::uint8_t> stream;
+  for (int k = 0; k < 64; ++k) {
+    std::vector<std::uint8_t> p{0xFF, 0xFF, static_cast<std::uint8_t>(1 + k % 8),
+                                static_cast<std::uint8_t>(params + 2), 0x00};
+    for (std::size_t i = 0; i < params; ++i)
+      p.push_back(static_cast<std::uint8_t>(static_cast<std::size_t>(k) + i));
+    p.push_back(checksum(std::span<const std::uint8_t>(p).subspan(2)));
+    stream.insert(stream.end(), p.begin(), p.end());
+  }
+  const std::size_t size = params + 6;
+  const std::size_t first = split ? 6 : size;
+  const std::span<const std::uint8_t> all(stream);
+  StatusParser parser;
+  std::uint64_t sum = 0;
+  for (auto _ : state) {
+    for (std::size_t off = 0; off < all.size(); off += size) {
+      parser.feed(all.subspan(off, first), [&](const StatusPacket& s) { sum += s.param_data[0]; });
+      if (split) {
+        parser.feed(all.subspan(off + first, size - first),
+                    [&](const StatusPacket& s) { sum += s.param_data[0]; });
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  if (parser.stats().packets != 64U * static_cast<std::uint64_t>(state.iterations()))
+    state.SkipWithError("a packet was lost");
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 64);
+}
+
 void BM_BusRead2(benchmark::State& state) {
   // One AX-12 answering at once on an in-memory line (the test double of the bus tests).
   snake3::testing::FakeClock clock;
@@ -105,3 +173,5 @@ BENCHMARK(BM_BusRead2);
 BENCHMARK(BM_EncodeSyncWrite8GoalSpeed);
 BENCHMARK(BM_EncodeSyncWrite8GoalSpeedInPlace);
 BENCHMARK(BM_ParseStatusStream);
+BENCHMARK(BM_ParseStatusInPieces)->Arg(1)->Arg(2)->Arg(4)->Arg(12);
+BENCHMARK(BM_ParseStatusSixThenRest)->Args({2, 0})->Args({2, 1})->Args({6, 0})->Args({6, 1});

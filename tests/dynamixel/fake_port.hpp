@@ -34,9 +34,50 @@ struct Chunk {
 };
 using Script = std::vector<Chunk>;
 
+// Bytes on their way to a reader, each run arriving at its time on the FakeClock and read in
+// order: what the scripted ports (ScriptedPort here, LatencyLinkPort in scripted_port.hpp) give
+// their read_impl and flush_input_impl.
+class ArrivingBytes {
+ public:
+  explicit ArrivingBytes(FakeClock& clock) : clock_(clock) {}
+
+  void push(Bytes bytes, hal::Nanos arrival) { queue_.push_back({std::move(bytes), arrival}); }
+  // Passes over the runs at the front that carry nothing (an empty chunk of a script).
+  void skip_empty() {
+    while (!queue_.empty() && queue_.front().bytes.empty()) queue_.pop_front();
+  }
+  // The first run's bytes (as many as fit) once it has arrived by `deadline`, the clock moved to
+  // its arrival; else 0 with the clock at the deadline.
+  hal::SerialCount read(std::span<std::uint8_t> buf, hal::Nanos deadline) {
+    if (queue_.empty() || queue_.front().arrival > deadline) {
+      clock_.sleep_until(deadline);
+      return std::size_t{0};
+    }
+    auto& q = queue_.front();
+    clock_.sleep_until(q.arrival);
+    const std::size_t n = std::min(buf.size(), q.bytes.size());
+    std::copy_n(q.bytes.begin(), n, buf.begin());
+    q.bytes.erase(q.bytes.begin(), q.bytes.begin() + static_cast<std::ptrdiff_t>(n));
+    if (q.bytes.empty()) queue_.pop_front();
+    return n;
+  }
+  // Drops what has arrived by now (later runs are still "on the wire").
+  void drop_arrived() {
+    std::erase_if(queue_, [&](const Pending& p) { return p.arrival <= clock_.now(); });
+  }
+
+ private:
+  struct Pending {
+    Bytes bytes;
+    hal::Nanos arrival;
+  };
+  FakeClock& clock_;
+  std::deque<Pending> queue_;
+};
+
 class ScriptedPort final : public hal::SerialPort {
  public:
-  explicit ScriptedPort(FakeClock& clock) : clock_(clock) {}
+  explicit ScriptedPort(FakeClock& clock) : clock_(clock), queue_(clock) {}
 
   // Answers for the next writes, in order; an empty Script = silence.
   void then(Script s) { scripts_.push_back(std::move(s)); }
@@ -81,7 +122,7 @@ class ScriptedPort final : public hal::SerialPort {
     if (echo) {
       Bytes e(bytes.begin(), bytes.end());
       if (corrupt_echo && *corrupt_echo < e.size()) e[*corrupt_echo] ^= 0x01;
-      queue_.push_back({std::move(e), t});
+      queue_.push(std::move(e), t);
     }
     Script s;
     if (!scripts_.empty()) {
@@ -90,7 +131,7 @@ class ScriptedPort final : public hal::SerialPort {
     } else if (responder) {
       s = responder(bytes);
     }
-    for (auto& c : s) queue_.push_back({std::move(c.bytes), t + c.at});
+    for (auto& c : s) queue_.push(std::move(c.bytes), t + c.at);
     return bytes.size();
   }
 
@@ -98,24 +139,14 @@ class ScriptedPort final : public hal::SerialPort {
     if (!open_) return fail(hal::SerialError::kNotOpen);
     if (fail_read) return fail(*fail_read);
     read_deadlines.push_back(deadline);
-    while (!queue_.empty() && queue_.front().bytes.empty()) queue_.pop_front();
-    if (queue_.empty() || queue_.front().arrival > deadline) {
-      clock_.sleep_until(deadline);
-      return std::size_t{0};
-    }
-    auto& q = queue_.front();
-    clock_.sleep_until(q.arrival);
-    const std::size_t n = std::min(buf.size(), q.bytes.size());
-    std::copy_n(q.bytes.begin(), n, buf.begin());
-    q.bytes.erase(q.bytes.begin(), q.bytes.begin() + static_cast<std::ptrdiff_t>(n));
-    if (q.bytes.empty()) queue_.pop_front();
-    return n;
+    queue_.skip_empty();
+    return queue_.read(buf, deadline);
   }
 
   // Drops what has arrived by now (later chunks are still "on the wire").
   hal::SerialStatus flush_input_impl() override {
     ++flushes;
-    std::erase_if(queue_, [&](const Pending& p) { return p.arrival <= clock_.now(); });
+    queue_.drop_arrived();
     return {};
   }
   hal::SerialStatus drain_output_impl() override { return {}; }
@@ -128,15 +159,11 @@ class ScriptedPort final : public hal::SerialPort {
   }
 
  private:
-  struct Pending {
-    Bytes bytes;
-    hal::Nanos arrival;
-  };
   FakeClock& clock_;
   bool open_ = true;
   std::uint32_t baud_ = 1'000'000;
   std::deque<Script> scripts_;
-  std::deque<Pending> queue_;
+  ArrivingBytes queue_;
 };
 
 }  // namespace snake3::testing

@@ -22,7 +22,7 @@ namespace snake3::testing {
 
 class LatencyLinkPort final : public hal::SerialPort {
  public:
-  explicit LatencyLinkPort(FakeClock& clock) : clock_(clock) {}
+  explicit LatencyLinkPort(FakeClock& clock) : clock_(clock), queue_(clock) {}
 
   // The reply to request number `seq` (0, 1, ...), or nothing (a lost reply).
   std::function<std::optional<Bytes>(std::span<const std::uint8_t> request, std::uint64_t seq)>
@@ -55,41 +55,27 @@ class LatencyLinkPort final : public hal::SerialPort {
     const hal::Nanos start = std::max(sent + latency(seq), line_free_);
     const hal::Nanos done = start + hal::wire_time(reply->size(), baud_);
     line_free_ = done;
-    queue_.push_back({std::move(*reply), done});
+    queue_.push(std::move(*reply), done);
     return bytes.size();
   }
 
   hal::SerialCount read_impl(std::span<std::uint8_t> buf, hal::Nanos deadline) override {
-    if (queue_.empty() || queue_.front().arrival > deadline) {
-      clock_.sleep_until(deadline);
-      return std::size_t{0};
-    }
-    auto& q = queue_.front();
-    clock_.sleep_until(q.arrival);
-    const std::size_t n = std::min(buf.size(), q.bytes.size());
-    std::copy_n(q.bytes.begin(), n, buf.begin());
-    q.bytes.erase(q.bytes.begin(), q.bytes.begin() + static_cast<std::ptrdiff_t>(n));
-    if (q.bytes.empty()) queue_.pop_front();
-    return n;
+    return queue_.read(buf, deadline);
   }
 
   // Drops what has arrived by now; replies still on the wire stay.
   hal::SerialStatus flush_input_impl() override {
-    std::erase_if(queue_, [&](const Pending& p) { return p.arrival <= clock_.now(); });
+    queue_.drop_arrived();
     return {};
   }
   hal::SerialStatus drain_output_impl() override { return {}; }
 
  private:
-  struct Pending {
-    Bytes bytes;
-    hal::Nanos arrival;
-  };
   FakeClock& clock_;
   std::uint32_t baud_ = 1'000'000;
   std::uint64_t seq_ = 0;
   hal::Nanos line_free_{0};
-  std::deque<Pending> queue_;
+  ArrivingBytes queue_;
 };
 
 // An in-memory line to one AX-12 at ID 1 that answers at once, in fixed storage (no

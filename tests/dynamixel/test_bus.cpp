@@ -12,11 +12,7 @@ namespace snake3::dxl {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::Bytes;
-using testing::Chunk;
-using testing::FakeClock;
-using testing::Script;
-using testing::ScriptedPort;
+using namespace testing;  // fake_port.hpp
 
 const Bytes kPingOk{0xFF, 0xFF, 0x01, 0x02, 0x00, 0xFC};
 const Bytes kTemp32{0xFF, 0xFF, 0x01, 0x03, 0x00, 0x20, 0xDB};
@@ -306,6 +302,40 @@ TEST_F(BusTest, AMissingEchoIsACollisionToo) {
   EXPECT_EQ(r.error(), BusError::kCollision);
 }
 
+TEST_F(BusTest, AFailedEchoCheckSaysWhatItHeard) {
+  options.echo = true;
+  Bus bus = make();
+  // The echo of the broadcast ACTION (6 bytes) comes 5 ms late, as on a loaded pty: none of it
+  // by the deadline. Nothing is wrong with the port.
+  port.then_bytes({0xFF, 0xFF, 0xFE, 0x02, 0x05, 0xFA}, 5ms);
+  auto r = bus.action();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), BusError::kCollision);
+  const EchoFault late = bus.last_echo_fault();
+  EXPECT_EQ(late.instruction, Instruction::kAction);
+  EXPECT_EQ(late.sent, 6U);
+  EXPECT_EQ(late.heard, 0U);
+  EXPECT_EQ(late.mismatch_at, -1);
+  EXPECT_GT(late.waited, 0ns);
+  EXPECT_LT(late.waited, 5ms);
+  EXPECT_EQ(bus.last_port_error(), hal::SerialError::kNotOpen);  // never set: no port failure
+
+  // A corrupted echo: the byte and where.
+  clock.advance(20ms);
+  port.echo = true;
+  port.corrupt_echo = 4;
+  port.then_bytes(kPingOk);
+  r = bus.ping(1);
+  ASSERT_FALSE(r);
+  const EchoFault bad = bus.last_echo_fault();
+  EXPECT_EQ(bad.instruction, Instruction::kPing);
+  EXPECT_EQ(bad.sent, 6U);
+  EXPECT_EQ(bad.heard, 6U);
+  EXPECT_EQ(bad.mismatch_at, 4);
+  EXPECT_EQ(bad.sent_byte, 0x01);
+  EXPECT_EQ(bad.heard_byte, 0x00);
+}
+
 TEST_F(BusTest, ALateReplyToAnEarlierRequestIsFlushedNotTakenAsTheNextReply) {
   Bus bus = make();
   bus.set_return_delay(1, 0);
@@ -369,6 +399,82 @@ TEST_F(BusTest, TheGoalGuardRefusesBeforeAByteIsSent) {
   port.then_bytes(kPingOk);
   EXPECT_TRUE(bus.write(1, kGoalPosition.address, goal800));
   EXPECT_EQ(port.writes.size(), 3U);
+}
+
+// The rate guard: 1000 units/s and 5 units of slack. A goal may move 1 unit a millisecond
+// from the last one sent, plus the slack, whatever sends it (WRITE, REG_WRITE, SYNC_WRITE,
+// broadcast); a refused goal sends nothing and leaves the reference where it was.
+TEST_F(BusTest, TheRateGuardRefusesAGoalFasterThanTheLimitSinceTheLastGoalSent) {
+  Bus bus = make();
+  bus.set_goal_limits(1, 0, 1023);
+  bus.set_goal_rate_limit(1, 1000, 5);
+  auto goal = [](std::uint16_t v) {
+    return std::array<std::uint8_t, 2>{static_cast<std::uint8_t>(v & 0xFF),
+                                       static_cast<std::uint8_t>(v >> 8)};
+  };
+  auto gs = [](std::uint16_t v) {
+    return std::array<std::uint8_t, 4>{static_cast<std::uint8_t>(v & 0xFF),
+                                       static_cast<std::uint8_t>(v >> 8), 0x00, 0x01};
+  };
+  // The first goal starts the record (only the range guard applies).
+  port.then_bytes(kPingOk);
+  ASSERT_TRUE(bus.write(1, kGoalPosition.address, goal(500)));
+  // At once: the slack alone (5 units).
+  port.then_bytes(kPingOk);
+  EXPECT_TRUE(bus.write(1, kGoalPosition.address, goal(505)));
+  EXPECT_EQ(bus.write(1, kGoalPosition.address, goal(511)).error(), BusError::kRefused);
+  EXPECT_EQ(bus.write(1, kGoalPosition.address, goal(499)).error(), BusError::kRefused);
+  // 10 ms later: 10 units + 5 of slack from 505, either way.
+  clock.advance(10ms);
+  EXPECT_EQ(bus.write(1, kGoalPosition.address, goal(521)).error(), BusError::kRefused);
+  EXPECT_EQ(bus.reg_write(1, kGoalPosition.address, goal(489)).error(), BusError::kRefused);
+  const auto too_far = gs(521);
+  const std::array<SyncEntry, 1> sync_far{{{1, too_far}}};
+  EXPECT_EQ(bus.sync_write(kGoalPosition.address, 4, sync_far).error(), BusError::kRefused);
+  EXPECT_EQ(bus.write(kBroadcastId, kGoalPosition.address, goal(521)).error(), BusError::kRefused);
+  const std::size_t sent = port.writes.size();
+  EXPECT_EQ(sent, 2U);  // nothing refused reached the port
+  const auto near = gs(520);
+  const std::array<SyncEntry, 1> sync_near{{{1, near}}};
+  EXPECT_TRUE(bus.sync_write(kGoalPosition.address, 4, sync_near));
+  // The SYNC_WRITE's goal is the new reference: 520 -> 525 at once, not 526.
+  const auto g526 = gs(526);
+  const std::array<SyncEntry, 1> sync_526{{{1, g526}}};
+  EXPECT_EQ(bus.sync_write(kGoalPosition.address, 4, sync_526).error(), BusError::kRefused);
+  port.then_bytes(kPingOk);
+  EXPECT_TRUE(bus.write(1, kGoalPosition.address, goal(525)));
+  // A long gap allows a long step, capped at kRateGuardMaxSpan (10 s = 10000 units: any).
+  clock.advance(200ms);
+  port.then_bytes(kPingOk);
+  EXPECT_TRUE(bus.write(1, kGoalPosition.address, goal(725)));
+  // Other registers, other servos and a write without the goal pass untouched.
+  const std::array<std::uint8_t, 2> speed{0x00, 0x02};
+  port.then_bytes(kPingOk);
+  EXPECT_TRUE(bus.write(1, kMovingSpeed.address, speed));
+  port.then_bytes({0xFF, 0xFF, 0x02, 0x02, 0x00, 0xFB});
+  EXPECT_TRUE(bus.write(2, kGoalPosition.address, goal(0)));
+  // Off again: any step within the range.
+  bus.set_goal_rate_limit(1, 0, 0);
+  port.then_bytes(kPingOk);
+  EXPECT_TRUE(bus.write(1, kGoalPosition.address, goal(0)));
+  EXPECT_EQ(bus.stats().refused, 7U);
+}
+
+TEST_F(BusTest, TheRateGuardChecksEveryServoOfABroadcastGoalAndHalfAGoalIsRefused) {
+  Bus bus = make();
+  bus.set_goal_rate_limit(1, 100, 0);
+  bus.set_goal_rate_limit(2, 100, 0);
+  const std::array<std::uint8_t, 2> g500{0xF4, 0x01};
+  const std::array<std::uint8_t, 2> g501{0xF5, 0x01};
+  // A broadcast goal starts both records (no reply to a broadcast).
+  ASSERT_TRUE(bus.write(kBroadcastId, kGoalPosition.address, g500));
+  EXPECT_EQ(bus.write(kBroadcastId, kGoalPosition.address, g501).error(), BusError::kRefused);
+  EXPECT_EQ(bus.write(2, kGoalPosition.address, g501).error(), BusError::kRefused);
+  clock.advance(10ms);  // 1 unit at 100 units/s
+  ASSERT_TRUE(bus.write(kBroadcastId, kGoalPosition.address, g501));
+  const std::array<std::uint8_t, 1> low_byte_only{0xF5};
+  EXPECT_EQ(bus.write(1, kGoalPosition.address, low_byte_only).error(), BusError::kRefused);
+  EXPECT_EQ(port.writes.size(), 2U);
 }
 
 TEST_F(BusTest, ScanListsTheServosThatAnswerWithModelAndFirmware) {

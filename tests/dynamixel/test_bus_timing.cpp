@@ -17,13 +17,7 @@ namespace snake3::dxl {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::Bytes;
-using testing::Chunk;
-using testing::FakeClock;
-using testing::LatencyLinkPort;
-using testing::Script;
-using testing::ScriptedPort;
-using testing::status_packet;
+using namespace testing;  // fake_port.hpp, scripted_port.hpp
 
 // READ data that says which request it answers: bytes 0..1 = the request's sequence number.
 Bytes read_data(std::uint64_t seq, std::uint8_t count) {
@@ -366,4 +360,236 @@ TEST(BusRead, EveryReadSizeCopiesExactlyTheReply) {
   }
 }
 
+}  // namespace snake3::dxl
+
+// Reads bounded in time (Bus::read with not_after): what the control loop uses so that the
+// next tick's goals go out on time whatever the replies do.
+namespace snake3::dxl {
+namespace {
+
+// READ(1, 36, 6) at 1 Mbps, return delay 0: 8 + 12 bytes of wire, the floor's margins.
+constexpr hal::Nanos kRead6Floor = 80us + 120us + 200us + 300us;
+
+TEST_F(LinkTest, AReadThatCannotEndByItsLimitIsNotStartedAndSendsNothing) {
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  const auto t0 = clock.now();
+  const auto r = bus.read(1, kPresentPosition.address, out, t0 + kRead6Floor - 1ns);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), BusError::kNoTime);
+  EXPECT_EQ(port.requests(), 0U);
+  EXPECT_EQ(clock.now(), t0);  // no time spent
+  EXPECT_EQ(bus.stats().packets_sent, 0U);
+  // With exactly its deadline left, it runs.
+  const auto r2 = bus.read(1, kPresentPosition.address, out, t0 + kRead6Floor);
+  ASSERT_TRUE(r2) << to_string(r2.error());
+}
+
+TEST_F(LinkTest, ABoundedReadNeverRunsPastItsLimitWhateverTheResponderDoes) {
+  // A responder that is sometimes 3 ms late, sometimes silent, sometimes on time: every
+  // bounded read, retries and quiet waits included, ends by its limit.
+  options.retries = 2;
+  std::mt19937 rng(7);
+  std::vector<int> kind(4000);
+  for (auto& k : kind) k = static_cast<int>(rng() % 4U);
+  port.latency = [&](std::uint64_t seq) {
+    return kind[static_cast<std::size_t>(seq % kind.size())] == 1 ? 3ms : 100us;
+  };
+  port.answer = [&](std::span<const std::uint8_t> req, std::uint64_t seq) -> std::optional<Bytes> {
+    if (kind[static_cast<std::size_t>(seq % kind.size())] == 2) return std::nullopt;
+    return servo_1(req, seq);
+  };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  int no_time = 0;
+  int ok = 0;
+  for (int tick = 0; tick < 500; ++tick) {
+    const hal::Nanos limit = clock.now() + 9ms;
+    for (int k = 0; k < 8; ++k) {
+      const auto r = bus.read(1, kPresentPosition.address, out, limit);
+      ASSERT_LE(clock.now(), limit) << "tick " << tick << " read " << k;
+      if (!r && r.error() == BusError::kNoTime) {
+        ++no_time;
+        break;
+      }
+      if (r) ++ok;
+    }
+    clock.sleep_until(limit + 1ms);
+  }
+  EXPECT_GT(no_time, 0);
+  EXPECT_GT(ok, 500);
+}
+
+TEST_F(LinkTest, AnOwedQuietWaitIsCutAtTheLimitAndStaysOwed) {
+  // The first read times out at the floor; its reply comes 1 ms late, inside the quiet wait,
+  // and teaches the bus that replies take that long: the line must now stay quiet for longer
+  // than the next read's limit allows. The wait stops at the limit (kNoTime, nothing sent)
+  // and is owed to the next read, which finds the line quiet and is answered by its own reply.
+  options.retries = 0;
+  port.latency = [](std::uint64_t seq) { return seq == 0 ? 1ms : 100us; };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  EXPECT_EQ(bus.read(1, kPresentPosition.address, out).error(), BusError::kTimeout);
+  const auto t1 = clock.now();
+  const auto r = bus.read(1, kPresentPosition.address, out, t1 + 1500us);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), BusError::kNoTime);
+  EXPECT_LE(clock.now(), t1 + 1500us);
+  EXPECT_EQ(port.requests(), 1U);
+  clock.advance(10ms);
+  const std::uint64_t seq = port.requests();
+  const auto r2 = bus.read(1, kPresentPosition.address, out, clock.now() + 9ms);
+  ASSERT_TRUE(r2) << to_string(r2.error());
+  EXPECT_EQ(out[0] | (out[1] << 8U), static_cast<int>(seq));  // its own reply
+  EXPECT_EQ(bus.stats().late, 1U);  // the first read's reply, heard in the owed wait
+}
+
+TEST_F(LinkTest, ARetryThatCannotEndByTheLimitIsNotReadNeverAMissingReply) {
+  // One lost reply and no time left to retry it: the read was not finished, so it is
+  // kNoTime ("not read this tick"), never the timeout the control loop counts as missing.
+  options.retries = 2;
+  port.answer = [](std::span<const std::uint8_t> req, std::uint64_t seq) -> std::optional<Bytes> {
+    if (seq == 0) return std::nullopt;  // the first reply lost
+    return servo_1(req, seq);
+  };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  const auto t0 = clock.now();
+  // Room for one attempt and not for its quiet wait and a second one.
+  const auto r = bus.read(1, kPresentPosition.address, out, t0 + kRead6Floor + 500us);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), BusError::kNoTime);
+  EXPECT_EQ(port.requests(), 1U);
+  EXPECT_EQ(bus.stats().retries, 0U);
+  EXPECT_EQ(bus.stats().timeouts, 1U);
+  EXPECT_EQ(bus.stats().retries_cut, 1U);
+  EXPECT_LE(clock.now(), t0 + kRead6Floor + 500us);
+  // The next tick has the time: the owed quiet wait, then its own reply.
+  clock.advance(10ms);
+  const auto r2 = bus.read(1, kPresentPosition.address, out, clock.now() + 9ms);
+  ASSERT_TRUE(r2) << to_string(r2.error());
+  EXPECT_EQ(bus.stats().retries_cut, 1U);
+}
+
+TEST_F(LinkTest, ARetryWhoseQuietWaitCannotEndByTheLimitIsNotReadEither) {
+  // The lost reply's quiet wait hears a late reply that keeps the line busy past the limit:
+  // the retry is never sent, and the read is kNoTime, not a missing reply.
+  options.retries = 2;
+  port.latency = [](std::uint64_t seq) { return seq == 0 ? 1ms : 100us; };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  const auto t0 = clock.now();
+  // The attempt times out at the floor (700 us); its reply comes at about 1.1 ms, and the
+  // line must then stay quiet for a deadline more: past the limit.
+  const auto r = bus.read(1, kPresentPosition.address, out, t0 + 1500us);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), BusError::kNoTime);
+  EXPECT_EQ(port.requests(), 1U);
+  EXPECT_EQ(bus.stats().retries_cut, 1U);
+  EXPECT_LE(clock.now(), t0 + 1500us);
+}
+
+TEST_F(LinkTest, NoProbeIsSentInWhatIsLeftAfterAnOwedQuietWait) {
+  // Replies 3 ms late, learnt: a read's deadline is about 3.7 ms. One reply is lost, and the
+  // quiet wait it owes leaves 2 ms of the next read's limit: more than the floor, less than
+  // the link needs. A probe cut to those 2 ms could only fail, and its late reply would owe
+  // the next read another wait; it is not sent (kNoTime), nothing is owed, and the read after
+  // it, with its whole limit, is answered by its own reply.
+  options.retries = 0;
+  port.latency = [](std::uint64_t) { return 3ms; };
+  bool lose = false;
+  port.answer = [&](std::span<const std::uint8_t> req, std::uint64_t seq) -> std::optional<Bytes> {
+    if (lose) return std::nullopt;
+    return servo_1(req, seq);
+  };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  for (int k = 0; k < 20; ++k) (void)bus.read(1, kPresentPosition.address, out);
+  clock.advance(100ms);
+  ASSERT_TRUE(bus.read(1, kPresentPosition.address, out));  // learnt
+  const hal::Nanos deadline = bus.reply_timeout(1, 8, 12);
+  ASSERT_GT(deadline, 3ms);
+  ASSERT_LT(deadline, 5ms);
+  lose = true;  // the next reply lost
+  EXPECT_EQ(bus.read(1, kPresentPosition.address, out).error(), BusError::kTimeout);
+  lose = false;
+  const std::uint64_t sent = port.requests();
+  const std::uint64_t waits = bus.stats().quiet_waits;
+  const auto t1 = clock.now();
+  const hal::Nanos limit = t1 + deadline + 2ms;
+  const auto r = bus.read(1, kPresentPosition.address, out, limit);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), BusError::kNoTime);
+  EXPECT_EQ(port.requests(), sent);  // no probe sent
+  EXPECT_LE(clock.now(), limit);
+  clock.sleep_until(limit + 1ms);
+  const std::uint64_t seq = port.requests();
+  const auto r2 = bus.read(1, kPresentPosition.address, out, clock.now() + 9ms);
+  ASSERT_TRUE(r2) << to_string(r2.error());
+  EXPECT_EQ(out[0] | (out[1] << 8U), static_cast<int>(seq));  // its own reply
+  EXPECT_EQ(bus.stats().quiet_waits, waits + 1);              // no second wait owed
+}
+
+TEST_F(LinkTest, ASilentServoWithTimeForEveryAttemptIsStillAMissingReply) {
+  options.retries = 2;
+  port.answer = [](std::span<const std::uint8_t>, std::uint64_t) -> std::optional<Bytes> {
+    return std::nullopt;  // silent
+  };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  const auto t0 = clock.now();
+  const auto r = bus.read(1, kPresentPosition.address, out, t0 + 9ms);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), BusError::kTimeout);  // every attempt made and failed: missing
+  EXPECT_EQ(port.requests(), 3U);
+  EXPECT_EQ(bus.stats().retries, 2U);
+  EXPECT_EQ(bus.stats().retries_cut, 0U);
+  EXPECT_LE(clock.now(), t0 + 9ms);
+}
+
+TEST_F(LinkTest, TheGoalsGoOutAtOnceWhileAQuietWaitIsOwed) {
+  // The tick's SYNC_WRITE expects no reply: a late reply cannot be taken for anything it
+  // waits for, so it is sent without waiting; the wait is kept for the next READ.
+  options.retries = 0;
+  port.latency = [](std::uint64_t seq) { return seq == 0 ? 600us : 100us; };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  EXPECT_EQ(bus.read(1, kPresentPosition.address, out).error(), BusError::kTimeout);
+  const auto t1 = clock.now();
+  const std::array<std::uint8_t, 4> goal{0x00, 0x02, 0x00, 0x01};
+  const std::array<SyncEntry, 1> entries{SyncEntry{1, goal}};
+  ASSERT_TRUE(bus.sync_write(kGoalPosition.address, 4, entries));
+  EXPECT_LT(clock.now() - t1, 200us);  // its own wire time, no quiet wait
+  EXPECT_EQ(bus.stats().quiet_waits, 0U);
+  const auto r = bus.read(1, kPresentPosition.address, out);
+  ASSERT_TRUE(r) << to_string(r.error());
+  EXPECT_EQ(bus.stats().quiet_waits, 1U);
+  EXPECT_EQ(bus.stats().late, 1U);
+}
+
+TEST_F(LinkTest, ADeadlineGrownPastTheLimitIsProbedAndShrinksAgain) {
+  // Replies 20 ms late teach a deadline longer than any tick; when the link is fast again, a
+  // bounded read still goes out as a probe (its deadline cut to the limit), its reply in time
+  // is a sample, and the deadline comes down: a grown deadline never locks the loop out.
+  std::uint64_t slow_until = 40;
+  port.latency = [&](std::uint64_t seq) { return seq < slow_until ? 20ms : 100us; };
+  Bus bus = make();
+  std::array<std::uint8_t, 6> out{};
+  for (int k = 0; k < 12; ++k) (void)bus.read(1, kPresentPosition.address, out);
+  clock.advance(100ms);
+  slow_until = port.requests();
+  ASSERT_GT(bus.reply_timeout(1, 8, 12), 9ms);
+  int ok = 0;
+  for (int tick = 0; tick < 200; ++tick) {
+    const hal::Nanos limit = clock.now() + 9ms;
+    const auto r = bus.read(1, kPresentPosition.address, out, limit);
+    EXPECT_LE(clock.now(), limit);
+    if (r) ++ok;
+    clock.sleep_until(limit + 1ms);
+  }
+  EXPECT_GT(ok, 150);
+  EXPECT_LT(bus.reply_timeout(1, 8, 12), 9ms);
+}
+
+}  // namespace
 }  // namespace snake3::dxl

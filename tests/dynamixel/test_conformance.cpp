@@ -3,8 +3,9 @@
 // vectors' replies (label conformance).
 #include <gtest/gtest.h>
 
-#include "conformance_suite.hpp"
 #include "fake_port.hpp"
+#include "snake3/conformance/report.hpp"
+#include "snake3/conformance/vectors.hpp"
 
 namespace snake3::conformance {
 namespace {
@@ -70,6 +71,57 @@ INSTANTIATE_TEST_SUITE_P(Echo, OverPort, ::testing::Bool(),
                          [](const ::testing::TestParamInfo<bool>& p) {
                            return p.param ? "WithEcho" : "NoEcho";
                          });
+
+}  // namespace
+}  // namespace snake3::conformance
+
+namespace snake3::conformance {
+namespace {
+
+// The report's two forms (conformance/report.hpp): a FAIL line carries the bytes both ways
+// and the figures; the JSON escapes what RFC 8259 requires and keeps every field.
+TEST(ConformanceReport, AFailLineShowsTheBytesAndTheFigures) {
+  CheckResult r;
+  r.name = "id 2: return delay kept (register 250)";
+  r.outcome = Outcome::kFail;
+  r.timing = true;
+  r.detail = "reply latency 80 us, earlier than the 455 us allowed";
+  r.sent = {0xFF, 0xFF, 0x02, 0x02, 0x01, 0xFA};
+  r.received = {0xFF, 0xFF, 0x02, 0x02, 0x00, 0xFB};
+  r.figures = {{"min", 80.0, "us"}, {"samples", 20.0, ""}};
+  EXPECT_EQ(format_line(r),
+            "FAIL  id 2: return delay kept (register 250): reply latency 80 us, earlier than the "
+            "455 us allowed  sent [FF FF 02 02 01 FA] received [FF FF 02 02 00 FB]  (min 80 us, "
+            "samples 20)");
+  r.outcome = Outcome::kPass;
+  r.detail = "reply latency 560 us (455..905 us allowed)";
+  EXPECT_EQ(format_line(r),
+            "PASS  id 2: return delay kept (register 250): reply latency 560 us (455..905 us "
+            "allowed)");
+}
+
+TEST(ConformanceReport, JsonEscapesAndKeepsEveryField) {
+  EXPECT_EQ(json_string("a\"b\\c\nd\te\x01"), "\"a\\\"b\\\\c\\nd\\te\\u0001\"");
+  EXPECT_EQ(json_string("µs"), "\"µs\"");
+  Report rep;
+  rep.found = {1, 3};
+  rep.baud = 1'000'000;
+  CheckResult c;
+  c.name = "broadcast READ: no reply";
+  c.outcome = Outcome::kFail;
+  c.detail = "a \"reply\"";
+  c.sent = {0xFF, 0xFF, 0xFE, 0x04, 0x02, 0x2B, 0x01, 0xCF};
+  c.received = {0xFF, 0xFF, 0x03, 0x03, 0x00, 0x20, 0xD9};
+  c.figures = {{"latency", 12.5, "us"}};
+  rep.checks.push_back(c);
+  EXPECT_EQ(to_json(rep, "/dev/ttyUSB0"),
+            "{\"port\":\"/dev/ttyUSB0\",\"baud\":1000000,\"found\":[1,3],\"host_wake_us\":0,"
+            "\"summary\":{\"pass\":0,\"fail\":1,\"skip\":0},\"checks\":[\n"
+            "{\"check\":\"broadcast READ: no reply\",\"outcome\":\"FAIL\",\"kind\":\"bytes\","
+            "\"detail\":\"a \\\"reply\\\"\",\"sent\":\"FF FF FE 04 02 2B 01 CF\","
+            "\"received\":\"FF FF 03 03 00 20 D9\",\"figures\":[{\"name\":\"latency\","
+            "\"value\":12.500,\"unit\":\"us\"}]}\n]}\n");
+}
 
 }  // namespace
 }  // namespace snake3::conformance

@@ -7,11 +7,7 @@
 // telemetry events each client received (that they streamed at all). The claim of
 // docs/console.md: with 5 clients the tick's cost and lateness stay within 10 % of none.
 #include <benchmark/benchmark.h>
-#include <fcntl.h>
 #include <httplib.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -22,48 +18,22 @@
 #include <thread>
 #include <vector>
 
+#include "bench_dxl_sim.hpp"
+#include "console/console_api.hpp"
+#include "console/console_server.hpp"
+#include "run/console_link.hpp"
+#include "run/runtime.hpp"
+#include "run/telemetry.hpp"
 #include "snake3/config/config.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/tty_port.hpp"
-#include "src/console_api.hpp"
-#include "src/console_link.hpp"
-#include "src/console_server.hpp"
-#include "src/runtime.hpp"
-#include "src/telemetry.hpp"
-
-extern char** environ;
 
 namespace {
 
 using namespace snake3;
 using namespace std::chrono_literals;
 
-struct DxlSim {
-  pid_t pid = -1;
-  std::string pty;
-  explicit DxlSim(const std::string& out) {
-    std::vector<std::string> argv{DXL_SIM_BIN, "--ids", "1-8", "--wire-timing"};
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(s.data());
-    a.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn(&pid, a[0], &fa, nullptr, a.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    for (int i = 0; i < 300 && pty.empty(); ++i) {
-      std::this_thread::sleep_for(10ms);
-      std::ifstream f(out);
-      std::getline(f, pty);
-    }
-  }
-  ~DxlSim() {
-    if (pid > 0) {
-      kill(pid, SIGINT);
-      waitpid(pid, nullptr, 0);
-    }
-  }
-};
+using bench::DxlSim;
 
 double thread_cpu_us() {
   timespec ts{};

@@ -9,20 +9,17 @@
 #include <fstream>
 #include <string>
 
+#include "bench_config.hpp"
+#include "run/runtime.hpp"
 #include "snake3/config/config.hpp"
 #include "snake3/hal/direction_pin.hpp"
 #include "snake3/sim/virtual_bus.hpp"
-#include "src/runtime.hpp"
 
 namespace {
 
 using namespace snake3;
 
-config::Config fum() {
-  auto r = config::load_config(std::string(SNAKE3_SOURCE_DIR) + "/configs/fum-snake3.yaml");
-  if (!r) std::abort();
-  return std::move(r).value();
-}
+using bench::fum;
 
 double rss_kb() {
   std::ifstream in("/proc/self/status");

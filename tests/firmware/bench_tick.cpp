@@ -8,10 +8,6 @@
 //    against the wire-time limit of docs/protocol.md (one SYNC_WRITE + eight
 //    reads = ~2.24 ms with return delay 0, ~446 Hz).
 #include <benchmark/benchmark.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -20,6 +16,9 @@
 #include <string>
 #include <thread>
 
+#include "bench_config.hpp"
+#include "bench_dxl_sim.hpp"
+#include "run/runtime.hpp"
 #include "snake3/config/config.hpp"
 #include "snake3/config/gait_params.hpp"
 #include "snake3/dxl/packet.hpp"
@@ -29,19 +28,12 @@
 #include "snake3/gait/trajectory.hpp"
 #include "snake3/hal/linux_clock.hpp"
 #include "snake3/hal/tty_port.hpp"
-#include "src/runtime.hpp"
-
-extern char** environ;
 
 namespace {
 
 using namespace snake3;
 
-config::Config fum() {
-  auto r = config::load_config(std::string(SNAKE3_SOURCE_DIR) + "/configs/fum-snake3.yaml");
-  if (!r) std::abort();
-  return std::move(r).value();
-}
+using bench::fum;
 
 void BM_TickCpuWithoutIo(benchmark::State& state) {
   const auto cfg = fum();
@@ -90,32 +82,7 @@ void BM_TickCpuWithoutIo(benchmark::State& state) {
 }
 BENCHMARK(BM_TickCpuWithoutIo);
 
-struct DxlSim {
-  pid_t pid = -1;
-  std::string pty;
-  explicit DxlSim(const std::string& out) {
-    std::vector<std::string> argv{DXL_SIM_BIN, "--ids", "1-8", "--wire-timing"};
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(s.data());
-    a.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn(&pid, a[0], &fa, nullptr, a.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    for (int i = 0; i < 300 && pty.empty(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      std::ifstream f(out);
-      std::getline(f, pty);
-    }
-  }
-  ~DxlSim() {
-    if (pid > 0) {
-      kill(pid, SIGINT);
-      waitpid(pid, nullptr, 0);
-    }
-  }
-};
+using bench::DxlSim;
 
 void BM_FullFeedbackLoopRateOverPty(benchmark::State& state) {
   const std::string out = "/tmp/bench-dxl-sim-" + std::to_string(::getpid()) + ".out";

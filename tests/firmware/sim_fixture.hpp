@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "run/runtime.hpp"
 #include "snake3/config/config.hpp"
 #include "snake3/sim/virtual_bus.hpp"
-#include "src/runtime.hpp"
 
 namespace snake3::app::testing {
 
@@ -99,6 +99,16 @@ inline int run_steps(Robot& robot, std::string& startup_error) {
     exit_code = robot.finish();
   }
   return exit_code;
+}
+
+// Robot::run()'s start-up steps up to the first tick (open, configure, plan, activate, begin the
+// loop), each asserted: call it through ASSERT_NO_FATAL_FAILURE.
+inline void start_loop(Robot& robot) {
+  ASSERT_TRUE(robot.open_and_check());
+  ASSERT_TRUE(robot.configure_servos());
+  ASSERT_TRUE(robot.plan_gait());
+  ASSERT_TRUE(robot.activate());
+  ASSERT_TRUE(robot.begin_loop());
 }
 
 }  // namespace snake3::app::testing

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "src/cli.hpp"
-#include "src/command.hpp"
-#include "src/connection.hpp"
-#include "src/exit_codes.hpp"
+#include "cli/cli.hpp"
+#include "cli/connection.hpp"
+#include "cli/exit_codes.hpp"
+#include "commands/command.hpp"
 
 namespace snake3::app {
 namespace {
@@ -122,18 +122,23 @@ TEST(Cli, HelpAtTheTopAndPerCommandExits0AndListsTheFlags) {
   }
   EXPECT_NE(top.out.find("exit codes: 0 done, 2 usage/config error"), std::string::npos);
   const std::vector<std::pair<std::string, std::vector<std::string>>> flags = {
-      {"run",
-       {"--config", "--set", "--sim", "--sim-chain", "--realtime", "--port", "--baud", "--duration",
-        "--rate", "--telemetry", "--on-fault", "--no-rt", "--no-plan-check"}},
-      {"scan", {"--port", "--baud", "--ids", "--all-bauds", "--echo", "--margin-us"}},
-      {"set-id", {"--from", "--to", "--sim", "--port"}},
-      {"set-baud", {"--to", "--recover", "--sim", "--port", "--baud"}},
-      {"calibrate", {"--yes", "--write", "--config"}},
-      {"relax", {"--sim", "--port", "--config"}},
-      {"plan", {"--config", "--set", "--rate", "--csv", "--plot", "--plot-joints"}},
-      {"tune",
-       {"--config", "--set", "--objective", "--evals", "--budget-s", "--jobs", "--seed", "--out",
-        "--csv", "--plot"}},
+    {"run",
+     {"--config", "--set", "--sim", "--sim-chain", "--realtime", "--port", "--baud", "--duration",
+      "--rate", "--telemetry", "--on-fault", "--no-rt", "--no-plan-check"}},
+    {"scan", {"--port", "--baud", "--ids", "--all-bauds", "--echo", "--margin-us"}},
+    {"set-id", {"--from", "--to", "--sim", "--port"}},
+    {"set-baud", {"--to", "--recover", "--sim", "--port", "--baud"}},
+    {"calibrate", {"--yes", "--write", "--config"}},
+    {"relax", {"--sim", "--port", "--config"}},
+    {"plan", {"--config", "--set", "--rate", "--csv", "--plot", "--plot-joints"}},
+#if SNAKE3_WITH_TUNE
+    {"tune",
+     {"--config", "--set", "--objective", "--evals", "--budget-s", "--jobs", "--seed", "--out",
+      "--csv", "--plot"}},
+#else
+    // The board's build: the command says it is a host tool, with no flags of its own.
+    {"tune", {"host tool"}},
+#endif
   };
   for (const auto& [cmd, names] : flags) {
     for (const char* h : {"--help", "-h"}) {

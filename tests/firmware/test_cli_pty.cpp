@@ -3,11 +3,8 @@
 // a missing servo (exit 5 naming it), a limit-breaking gait (exit 4, no goal ever on the wire:
 // dxl-sim --log), SIGINT (rest, exit 0), a silent servo and a vanishing bus (exit 3). With
 // MuJoCo, `--sim` on sim.backend: physics (travel, CoM telemetry, determinism, overload).
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,121 +17,19 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
+#include "../support/pty_child.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
+using namespace snake3_test;
 
-const std::string kSnake3 = SNAKE3_BIN;
-const std::string kDxlSim = DXL_SIM_BIN;
-const std::string kConfig = std::string(SNAKE3_SOURCE_DIR) + "/configs/fum-snake3.yaml";
 // A pty on a shared, loaded host wakes a reader milliseconds late at times: a reply margin for
 // it (as for a USB adapter's latency timer), not for a real UART.
 const std::string kPtyMargin = "bus.reply_margin_us=20000";
-const std::string kLatenessBudget = "loop.missed_deadline_budget=100000";
-
-std::string tmp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          ("snake3-cli-" + std::to_string(::getpid()) + "-" + name))
-      .string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-// A child process with stdout and stderr in files.
-struct Child {
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  pid_t pid = -1;
-  std::string out, err;
-
-  Child(const std::vector<std::string>& argv, const std::string& tag) {
-    Child& c = *this;
-    c.out = tmp(tag + ".out");
-    c.err = tmp(tag + ".err");
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    EXPECT_EQ(posix_spawn(&c.pid, args[0], &fa, nullptr, args.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  // Exit code, or -1 if it had to be killed at the deadline (nothing may hang).
-  int wait(std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < end) {
-      const pid_t r = waitpid(pid, &status, WNOHANG);
-      if (r == pid) {
-        pid = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-    pid = -1;
-    return -1;
-  }
-  void signal(int sig) const { kill(pid, sig); }
-  ~Child() {
-    if (pid > 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-    std::filesystem::remove(out);
-    std::filesystem::remove(err);
-  }
-};
-
-// dxl-sim on a pty: returns the slave path from its first stdout line.
-struct DxlSim {
-  Child child;
-  std::string pty;
-  static std::vector<std::string> argv_of(std::vector<std::string> flags) {
-    flags.insert(flags.begin(), kDxlSim);
-    return flags;
-  }
-  // Built in place (guaranteed elision): a moved-from Child would kill the daemon.
-  DxlSim(std::vector<std::string> flags, const std::string& tag)
-      : child(argv_of(std::move(flags)), tag) {
-    for (int i = 0; i < 300 && pty.empty(); ++i) {
-      std::this_thread::sleep_for(10ms);
-      const auto s = slurp(child.out);
-      if (auto nl = s.find('\n'); nl != std::string::npos) pty = s.substr(0, nl);
-    }
-    EXPECT_FALSE(pty.empty()) << "dxl-sim gave no pty: " << slurp(child.err);
-  }
-  ~DxlSim() {
-    if (child.pid > 0) {
-      child.signal(SIGINT);
-      (void)child.wait(3s);
-    }
-  }
-};
-
-struct Outcome {
-  int code;
-  std::string out, err;
-};
-
-Outcome run_snake3(std::vector<std::string> args, std::chrono::milliseconds timeout = 60s) {
-  std::vector<std::string> argv{kSnake3};
-  argv.insert(argv.end(), args.begin(), args.end());
-  static int n = 0;
-  Child c(argv, "snake3-" + std::to_string(++n));
-  const int code = c.wait(timeout);
-  return {code, slurp(c.out), slurp(c.err)};
-}
+// For the same reason a tick may start more than the default loop.max_stall_s (0.1 s) after its
+// slot: the stall bound is lifted with the budget (tests/firmware/test_signals_pty.cpp tests it).
+const std::string kStallBound = "loop.max_stall_s=10";
 
 struct BadInput {
   std::vector<std::string> args;
@@ -215,10 +110,10 @@ TEST(CliSim, ARefusedGaitRunWithNoPlanCheckOverloadsTheSimpleBackendAndIsExit3) 
 TEST(CliPty, TheGaitRunsOverAPtyAgainstDxlSim) {
   DxlSim sim({"--ids", "1-8", "--wire-timing"}, "sim-gait");
   const auto csv = tmp("pty.csv");
-  const auto r =
-      run_snake3({"run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
-                  kLatenessBudget, "--duration", "4", "--telemetry", csv, "--no-rt"},
-                 60s);
+  const auto r = run_snake3(
+      {"run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set", kLatenessBudget,
+       "--set", kStallBound, "--duration", "4", "--telemetry", csv, "--no-rt"},
+      60s);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("finished"), std::string::npos) << r.out;
   std::ifstream f(csv);
@@ -257,20 +152,10 @@ TEST(CliPty, ALimitBreakingGaitIsExit4AndNoGoalIsEverSent) {
   std::filesystem::remove(log);
 }
 
-// Waits until the child's stderr holds `text` (true) or the timeout passes (false).
-bool wait_for_log(const Child& c, const std::string& text, std::chrono::seconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (slurp(c.err).find(text) != std::string::npos) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return false;
-}
-
 TEST(CliPty, SigintBringsTheGaitToRestAndExits0) {
   DxlSim sim({"--ids", "1-8", "--wire-timing"}, "sim-sigint");
   Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
-           kLatenessBudget, "--duration", "60", "--no-rt"},
+           kLatenessBudget, "--set", kStallBound, "--duration", "60", "--no-rt"},
           "snake3-sigint");
   // Start-up (planning 60 s of gait) takes seconds under qemu: signal once the loop runs.
   ASSERT_TRUE(wait_for_log(c, "approach to the first pose", 120s)) << slurp(c.err);
@@ -291,7 +176,7 @@ TEST(CliPty, SigintDuringStartUpExits0AndNeverEnablesTorque) {
     // Replies 8 ms late: the servos' start-up takes about a second, so the signal lands in it.
     DxlSim sim({"--ids", "1-8", "--log", log, "--delay-us", "8000"}, "sim-sigint-startup");
     Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
-             kLatenessBudget, "--duration", "200", "--no-rt"},
+             kLatenessBudget, "--set", kStallBound, "--duration", "200", "--no-rt"},
             "snake3-sigint-startup");
     ASSERT_TRUE(wait_for_log(c, "gait planned", 60s)) << slurp(c.err);
     c.signal(SIGINT);
@@ -311,7 +196,7 @@ TEST(CliPty, SigintDuringStartUpExits0AndNeverEnablesTorque) {
 TEST(CliPty, ASilentServoIsExit3NamingItAndTheTime) {
   DxlSim sim({"--ids", "1-8", "--silent", "3@3"}, "sim-silent");
   const auto r = run_snake3({"run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin,
-                             "--set", kLatenessBudget, "--no-rt"},
+                             "--set", kLatenessBudget, "--set", kStallBound, "--no-rt"},
                             30s);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("servo 3 (joint 3): no reply"), std::string::npos) << r.err;
@@ -319,9 +204,10 @@ TEST(CliPty, ASilentServoIsExit3NamingItAndTheTime) {
 }
 
 TEST(CliPty, AVanishingBusIsExit3) {
-  DxlSim sim({"--ids", "1-8", "--vanish-at", "3"}, "sim-vanish");
+  // Vanishing after the start-up, which takes longer emulated.
+  DxlSim sim({"--ids", "1-8", "--vanish-at", std::to_string(3 * emulation_factor())}, "sim-vanish");
   const auto r = run_snake3({"run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin,
-                             "--set", kLatenessBudget, "--no-rt"},
+                             "--set", kLatenessBudget, "--set", kStallBound, "--no-rt"},
                             30s);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("fault"), std::string::npos) << r.err;
@@ -339,6 +225,75 @@ TEST(CliPty, SetBaudMovesEveryServoAndThePort) {
   EXPECT_NE(r.err.find("not found at either rate: servo 1, 2, 3, 4, 5, 6, 7, 8"), std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("snake3 set-baud --recover --to 57600"), std::string::npos) << r.err;
+}
+
+// The board profile's migration: a factory chain (1 Mbps) moved to configs/mini2440.yaml's rate
+// with set-baud, against dxl-sim following the rate snake3 sets on its pty, as servos on a wire
+// hear only the rate the master talks at. Before, nothing answers at the profile's rate; after,
+// every servo answers there and none at 1 Mbps; the profile's own run finds the whole chain.
+TEST(CliPty, SetBaudMovesAFactoryChainToTheMini2440ProfilesRate) {
+  if (std::getenv("SNAKE3_UNDER_QEMU") != nullptr) {
+    // 285 714 bps is a termios2 rate, which qemu-user does not pass on to the host's pty.
+    GTEST_SKIP() << "qemu-user: no termios2 rates (the system test runs the profile's rate)";
+  }
+  const std::string profile = std::string(SNAKE3_SOURCE_DIR) + "/configs/mini2440.yaml";
+  const std::string margin = "20000";
+  DxlSim sim({"--ids", "1-8", "--follow-line-rate"}, "sim-mini2440");
+  auto scan_at = [&](const char* bps) {
+    return run_snake3(
+        {"scan", "--port", sim.pty, "--baud", bps, "--ids", "1-8", "--margin-us", margin}, 30s);
+  };
+  const std::string eight =
+      "id 1 model 12 firmware 24\nid 2 model 12 firmware 24\nid 3 model 12 firmware 24\n"
+      "id 4 model 12 firmware 24\nid 5 model 12 firmware 24\nid 6 model 12 firmware 24\n"
+      "id 7 model 12 firmware 24\nid 8 model 12 firmware 24\n";
+  const auto before = scan_at("285714");
+  EXPECT_EQ(before.code, 0) << before.err;
+  EXPECT_EQ(before.out, "") << before.out;
+
+  const auto r = run_snake3({"set-baud", "--config", profile, "--port", sim.pty, "--baud",
+                             "1000000", "--set", kPtyMargin, "--to", "285714"},
+                            90s);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("8 servos and the port now at 285714 bps (AX register 6, servo rate 285714 "
+                       "bps, +0.0 %)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.err.find("baud: requested 1000000, driver reports 1000000"), std::string::npos)
+      << r.err;
+
+  const auto at_new = scan_at("285714");
+  EXPECT_EQ(at_new.code, 0) << at_new.err;
+  EXPECT_EQ(at_new.out, eight) << at_new.err;
+  const auto at_old = scan_at("1000000");
+  EXPECT_EQ(at_old.code, 0) << at_old.err;
+  EXPECT_EQ(at_old.out, "") << at_old.out;
+  // --recover finds servos already at the target, which is no documented AX-12 rate.
+  const auto again = run_snake3({"set-baud", "--config", profile, "--port", sim.pty, "--set",
+                                 kPtyMargin, "--recover", "--to", "285714"},
+                                90s);
+  EXPECT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("8 servos and the port now at 285714 bps"), std::string::npos)
+      << again.out;
+
+  // The profile itself (bus.baud 285714, no --baud): the start-up finds all eight and runs.
+  const auto run =
+      run_snake3({"run", "--config", profile, "--port", sim.pty, "--set", kPtyMargin, "--set",
+                  kLatenessBudget, "--set", "gait.ramp=0.25", "--duration", "1", "--no-rt"},
+                 90s);
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("baud: requested 285714, driver reports 285714"), std::string::npos)
+      << run.err;
+}
+
+// The in-process chain is one set up for the configuration it runs: with the board profile its
+// servos are at 285 714 bps, so `--sim` runs the profile as it runs the robot file.
+TEST(CliSim, TheMini2440ProfileRunsOnTheSimulatedChain) {
+  const std::string profile = std::string(SNAKE3_SOURCE_DIR) + "/configs/mini2440.yaml";
+  const auto r = run_snake3(
+      {"run", "--config", profile, "--sim", "--duration", "1", "--set", "gait.ramp=0.25"}, 60s);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("finished"), std::string::npos) << r.out;
 }
 
 // The commands themselves on the in-process chain with lost replies (a --sim chain file): at
@@ -552,8 +507,9 @@ TEST(CliPhysics, OverAPtyThePhysicsDaemonOverloadsARefusedGaitTheSimpleModelCarr
   const auto s = run_snake3(simple, 60s);
   EXPECT_EQ(s.code, 0) << s.err;
   DxlSim sim({"--ids", "1-8", "--physics", kConfig}, "sim-physics");
-  std::vector<std::string> pty = {"run",   "--config", kConfig, "--port",        sim.pty,
-                                  "--set", kPtyMargin, "--set", kLatenessBudget, "--no-rt"};
+  std::vector<std::string> pty = {"run",           "--config", kConfig,     "--port",
+                                  sim.pty,         "--set",    kPtyMargin,  "--set",
+                                  kLatenessBudget, "--set",    kStallBound, "--no-rt"};
   pty.insert(pty.end(), gait.begin(), gait.end());
   const auto r = run_snake3(pty, 60s);
   EXPECT_EQ(r.code, 3) << r.err;

@@ -12,14 +12,14 @@
 #include <utility>
 #include <vector>
 
+#include "config_errors.hpp"
 #include "snake3/config/config.hpp"
+#include "snake3/config/emit.hpp"
 
 namespace {
 
 using snake3::config::Config;
-using snake3::config::ConfigError;
-using snake3::config::parse_config;
-using Kind = ConfigError::Kind;
+using namespace snake3::config::testing;  // config_errors.hpp
 
 std::filesystem::path configs_dir() {
   // The source tree from the build (not __FILE__: a compiler cache may make that relative).
@@ -39,13 +39,6 @@ constexpr const char* kBase =
     "  - {id: 1, offset: 0, direction: 1}\n"   // 9
     "  - {id: 2, offset: 5, direction: -1}\n"  // 10
     "  - {id: 3, offset: 0, direction: 1}\n";  // 11
-
-ConfigError expect_error(const std::string& text, std::vector<std::string> overrides = {}) {
-  const auto r = parse_config(text, "test.yaml", overrides);
-  EXPECT_FALSE(r.has_value()) << "accepted:\n" << text;
-  if (r.has_value()) return {};
-  return r.error();
-}
 
 std::string replace(std::string text, const std::string& from, const std::string& to) {
   const auto pos = text.find(from);
@@ -76,6 +69,26 @@ TEST(Config, TheRobotFileDescribesTheFumSnake3) {
   EXPECT_EQ(c.bus.return_delay_us, 0);
   EXPECT_DOUBLE_EQ(c.loop.rate_hz, 100.0);
   EXPECT_FALSE(c.bus.direction_pin_gpio.has_value());
+}
+
+// The board profile: the robot file with the bus at a rate the Mini2440's UART makes from PCLK
+// = 50 MHz (16 x (UBRDIV + 1) divides it) within 2 %, which an AX-12 register also gives.
+TEST(Config, TheMini2440ProfileIsTheRobotFileWithTheBusAtARateTheBoardMakes) {
+  const auto board = snake3::config::load_config((configs_dir() / "mini2440.yaml").string());
+  ASSERT_TRUE(board.has_value()) << board.error().describe();
+  const std::vector<std::string> at_board_rate{"bus.baud=285714"};
+  const auto robot =
+      snake3::config::load_config((configs_dir() / "fum-snake3.yaml").string(), at_board_rate);
+  ASSERT_TRUE(robot.has_value()) << robot.error().describe();
+  EXPECT_EQ(snake3::config::to_yaml(*board), snake3::config::to_yaml(*robot));
+  const long baud = board->bus.baud_bps;
+  EXPECT_EQ(baud, 285'714);
+  EXPECT_EQ(2'000'000 / (6 + 1), baud);  // AX-12 Baud Rate register 6
+  const double uart_clock = 50e6 / 16;
+  const long divisor = std::lround(uart_clock / static_cast<double>(baud));  // UBRDIV + 1
+  EXPECT_EQ(divisor, 11);
+  EXPECT_LT(std::fabs(uart_clock / static_cast<double>(divisor) / static_cast<double>(baud) - 1),
+            0.02);
 }
 
 TEST(Config, ThePaperFileIsTable1) {
@@ -196,13 +209,13 @@ TEST(Config, ImpossibleValuesAreRefusedWithTheReason) {
   const std::vector<Case> cases{
       {"links: 4=>links: 1", "robot.links", "2..32"},
       {"links: 4=>links: 33", "robot.links", "2..32"},
-      {"link_length: 0.1=>link_length: -0.1", "robot.link_length", "> 0 m"},
-      {"link_length: 0.1=>link_length: [0.1, 0.1, 0, 0.1]", "robot.link_length[2]", "> 0 m"},
+      {"link_length: 0.1=>link_length: -0.1", "robot.link_length", "0.01..1 m"},
+      {"link_length: 0.1=>link_length: [0.1, 0.1, 0, 0.1]", "robot.link_length[2]", "0.01..1 m"},
       {"link_length: 0.1=>link_length: [0.1, 0.1]", "robot.link_length", "4 links, got 2"},
-      {"link_mass: 0.2=>link_mass: 0", "robot.link_mass", "> 0 kg"},
-      {"alpha: 0.5=>alpha: 3.5", "gait.alpha", "(0, pi)"},
-      {"alpha: 0.5=>alpha: 0", "gait.alpha", "(0, pi)"},
-      {"kn: 2.0=>kn: -1", "gait.kn", "> 0"},
+      {"link_mass: 0.2=>link_mass: 0", "robot.link_mass", "0.001..10 kg"},
+      {"alpha: 0.5=>alpha: 3.5", "gait.alpha", "(0, 1.5707"},
+      {"alpha: 0.5=>alpha: 0", "gait.alpha", "(0, 1.5707"},
+      {"kn: 2.0=>kn: -1", "gait.kn", "0.5..2"},
       {"direction: -1=>direction: 0", "servos[1].direction", "1 or -1"},
       {"direction: -1=>direction: 2", "servos[1].direction", "-1..1"},
       {"offset: 5=>offset: 600", "servos[1].offset", "-512..511"},
@@ -290,7 +303,7 @@ TEST(Config, ADerivedValueErrorNamesTheSourceKey) {
   EXPECT_EQ(e.key, "robot.link_length[1]") << e.describe();
 
   e = expect_error(replace(kBase, "  link_mass: 0.2\n", "  link_mass: 1e308\n"),
-                   {"robot.link_length=10"});
+                   {"robot.link_length=1"});
   EXPECT_EQ(e.key, "robot.link_mass") << e.describe();
 
   // Through --set the error still names the key and the override that supplied it.
@@ -444,6 +457,32 @@ TEST(ConfigOverrides, MalformedSetsAreRefused) {
     EXPECT_EQ(e.kind, Kind::kOverride) << bad << ": " << e.describe();
     EXPECT_EQ(e.override_text, bad);
   }
+}
+
+}  // namespace
+
+namespace {
+
+// loop.max_stall_s: at least two loop periods, at most 10 s; by default 0.1 s, or three periods
+// when the rate is low enough that 0.1 s would be less.
+TEST(Config, MaxStallIsAtLeastTwoPeriodsAndDefaultsToATenthOfASecond) {
+  auto ok = parse_config(kBase, "test.yaml");
+  ASSERT_TRUE(ok) << ok.error().describe();
+  EXPECT_DOUBLE_EQ(ok->loop.max_stall_s, 0.1);
+  ok = parse_config(kBase + std::string("loop:\n  rate_hz: 5\n"), "test.yaml");
+  ASSERT_TRUE(ok) << ok.error().describe();
+  EXPECT_DOUBLE_EQ(ok->loop.max_stall_s, 0.6);
+  ok = parse_config(kBase + std::string("loop:\n  max_stall_s: 2.5\n"), "test.yaml");
+  ASSERT_TRUE(ok) << ok.error().describe();
+  EXPECT_DOUBLE_EQ(ok->loop.max_stall_s, 2.5);
+  for (const char* bad : {"0.01", "0", "-1", "11"}) {
+    const auto e = expect_error(kBase + std::string("loop:\n  max_stall_s: ") + bad + "\n");
+    EXPECT_EQ(e.kind, Kind::kBadValue) << bad << ": " << e.describe();
+    EXPECT_EQ(e.key, "loop.max_stall_s") << bad;
+    EXPECT_NE(e.message.find("at least two loop periods"), std::string::npos) << e.message;
+  }
+  const auto e = expect_error(kBase, {"loop.max_stall_s=0.05", "loop.rate_hz=20"});
+  EXPECT_EQ(e.key, "loop.max_stall_s") << e.describe();
 }
 
 }  // namespace

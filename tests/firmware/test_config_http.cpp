@@ -5,14 +5,13 @@
 #include <string>
 #include <vector>
 
+#include "config_errors.hpp"
 #include "snake3/config/config.hpp"
 
 namespace {
 
-using snake3::config::ConfigError;
-using snake3::config::parse_config;
 using snake3::config::parse_http_listen;
-using Kind = ConfigError::Kind;
+using namespace snake3::config::testing;  // config_errors.hpp
 
 constexpr const char* kBase =
     "robot:\n"              // 1
@@ -22,13 +21,6 @@ constexpr const char* kBase =
     "gait:\n"               // 5
     "  alpha: 0.5\n"        // 6
     "  kn: 2.0\n";          // 7
-
-ConfigError expect_error(const std::string& text, std::vector<std::string> overrides = {}) {
-  const auto r = parse_config(text, "test.yaml", overrides);
-  EXPECT_FALSE(r.has_value()) << "accepted:\n" << text;
-  if (r.has_value()) return {};
-  return r.error();
-}
 
 TEST(ConfigHttp, OffByDefaultWithTheDefaultRate) {
   const auto r = parse_config(kBase, "test.yaml");

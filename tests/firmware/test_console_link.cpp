@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "src/console_link.hpp"
+#include "run/console_link.hpp"
 
 namespace snake3::app {
 namespace {

@@ -14,8 +14,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <regex>
@@ -25,6 +27,12 @@
 #include <vector>
 
 namespace {
+
+// A planner request (a gait change is checked before it is answered) takes seconds on the host
+// and several times that emulated under qemu-arm (SNAKE3_UNDER_QEMU: the cross build's tests).
+time_t read_timeout_s() {
+  return std::getenv("SNAKE3_UNDER_QEMU") != nullptr ? 120 : 30;
+}
 
 using nlohmann::json;
 using namespace std::chrono_literals;
@@ -43,10 +51,13 @@ struct Snake3 {
   fs::path dir, out, err;
   int exit_code = -1;
 
-  Snake3(const std::string& name, std::vector<std::string> args) {
+  // `prepare` runs in the fresh folder before snake3 starts (a file left there, say).
+  Snake3(const std::string& name, std::vector<std::string> args,
+         const std::function<void(const fs::path&)>& prepare = {}) {
     dir = fs::temp_directory_path() / ("snake3-console-" + name + "-" + std::to_string(getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
+    if (prepare) prepare(dir);
     out = dir / "out.txt";
     err = dir / "err.txt";
     pid = fork();
@@ -147,19 +158,25 @@ std::vector<Row> read_goals(const fs::path& csv, int joints) {
 }
 
 TEST(ConsoleRun, EveryEndpointOfARunningSim) {
-  Snake3 p("api", run_args({"--telemetry", "t.csv"}));
+  // A stale token file of ours from an earlier run, readable by all: replaced, mode 0600.
+  Snake3 p("api", run_args({"--telemetry", "t.csv"}), [](const fs::path& d) {
+    std::ofstream(d / "snake3-console.token") << "stale-token-of-an-earlier-run\n";
+    ::chmod((d / "snake3-console.token").c_str(), 0644);
+  });
   const auto port = p.port();
   ASSERT_TRUE(port.has_value()) << slurp(p.err);
   const std::string token = slurp(p.dir / "snake3-console.token");
   ASSERT_EQ(token.size(), 33U) << "32 hex digits and a newline";
   const std::string tok = token.substr(0, 32);
-  EXPECT_NE(slurp(p.err).find("token " + tok), std::string::npos) << "the token is in the log";
+  // The log says where the token is, never the token (a log may be readable by others).
+  EXPECT_EQ(slurp(p.err).find(tok), std::string::npos) << "the token is in the log";
+  EXPECT_NE(slurp(p.err).find("snake3-console.token"), std::string::npos) << slurp(p.err);
   struct stat st {};
   ASSERT_EQ(::stat((p.dir / "snake3-console.token").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0600U);
 
   httplib::Client c("127.0.0.1", *port);
-  c.set_read_timeout(30, 0);
+  c.set_read_timeout(read_timeout_s(), 0);
   const httplib::Headers auth{{"Authorization", "Bearer " + tok}};
 
   // Reads need no token; the page is served.
@@ -219,7 +236,8 @@ TEST(ConsoleRun, EveryEndpointOfARunningSim) {
   ASSERT_TRUE(p.wait_exit(60s)) << slurp(p.err);
   EXPECT_EQ(p.exit_code, 0) << slurp(p.err);
   const std::string summary = slurp(p.out);
-  EXPECT_NE(summary.find("stopped by the console (POST /api/stop), at rest"), std::string::npos)
+  EXPECT_NE(summary.find("stopped by the console (POST /api/stop from 127.0.0.1), at rest"),
+            std::string::npos)
       << summary;
   EXPECT_NE(summary.find("torque on servo 1,2,3,4,5,6,7,8"), std::string::npos) << summary;
 
@@ -259,7 +277,7 @@ TEST(ConsoleRun, WaitForStartThenRelax) {
   ASSERT_TRUE(port.has_value()) << slurp(p.err);
   const std::string tok = slurp(p.dir / "snake3-console.token").substr(0, 32);
   httplib::Client c("127.0.0.1", *port);
-  c.set_read_timeout(30, 0);
+  c.set_read_timeout(read_timeout_s(), 0);
   const httplib::Headers auth{{"Authorization", "Bearer " + tok}};
 
   // Holding the present pose until told: the loop runs (ticks count) but the gait waits.
@@ -285,6 +303,55 @@ TEST(ConsoleRun, WaitForStartThenRelax) {
   EXPECT_NE(summary.find("relaxed by the console"), std::string::npos) << summary;
   EXPECT_NE(summary.find("torque on none, off servo 1,2,3,4,5,6,7,8"), std::string::npos)
       << summary;
+}
+
+// A stop while waiting for the start: the summary says so (not "during the approach") and who.
+TEST(ConsoleRun, AStopWhileWaitingForTheStartIsSaidAsSuch) {
+  Snake3 p("waitstop", run_args({"--wait-for-start"}));
+  const auto port = p.port();
+  ASSERT_TRUE(port.has_value()) << slurp(p.err);
+  const std::string tok = slurp(p.dir / "snake3-console.token").substr(0, 32);
+  httplib::Client c("127.0.0.1", *port);
+  c.set_read_timeout(read_timeout_s(), 0);
+  json s = wait_state(c, [](const json& j) { return j["tick"].get<int>() > 10; });
+  EXPECT_EQ(s["waiting_for_start"], true) << s.dump();
+  auto stop = c.Post("/api/stop", {{"Authorization", "Bearer " + tok}}, "", "application/json");
+  ASSERT_TRUE(stop);
+  EXPECT_EQ(stop->status, 200) << stop->body;
+  ASSERT_TRUE(p.wait_exit(60s)) << slurp(p.err);
+  EXPECT_EQ(p.exit_code, 0);
+  const std::string summary = slurp(p.out);
+  EXPECT_NE(summary.find("stopped by the console (POST /api/stop from 127.0.0.1) while waiting "
+                         "for the start"),
+            std::string::npos)
+      << summary;
+  EXPECT_NE(slurp(p.err).find("console: POST /api/stop from 127.0.0.1 -> 200"), std::string::npos)
+      << "each control request in the log";
+}
+
+// A token file already there that is not a stale one of ours is refused (exit 2): another
+// user's (who could hold it open and read the new token), or a symbolic link.
+TEST(ConsoleRun, ATokenFileNotOursIsRefused) {
+  {
+    Snake3 p("tokenlink", run_args({}), [](const fs::path& d) {
+      fs::create_symlink(d / "elsewhere", d / "snake3-console.token");
+    });
+    ASSERT_TRUE(p.wait_exit(60s));
+    EXPECT_EQ(p.exit_code, 2) << slurp(p.err);
+    EXPECT_NE(slurp(p.err).find("refusing the token file"), std::string::npos) << slurp(p.err);
+    EXPECT_FALSE(fs::exists(p.dir / "elsewhere")) << "written through the link";
+  }
+  if (::geteuid() != 0) GTEST_SKIP() << "making a file of another user needs root";
+  Snake3 p("tokenother", run_args({}), [](const fs::path& d) {
+    const fs::path f = d / "snake3-console.token";
+    std::ofstream(f) << "\n";
+    ASSERT_EQ(::chown(f.c_str(), 65534, 65534), 0);
+    ::chmod(f.c_str(), 0666);
+  });
+  ASSERT_TRUE(p.wait_exit(60s));
+  EXPECT_EQ(p.exit_code, 2) << slurp(p.err);
+  EXPECT_NE(slurp(p.err).find("belongs to user 65534"), std::string::npos) << slurp(p.err);
+  EXPECT_EQ(slurp(p.dir / "snake3-console.token"), "\n") << "the other user's file was written";
 }
 
 }  // namespace

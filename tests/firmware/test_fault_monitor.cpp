@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "src/fault_monitor.hpp"
+#include "run/fault_monitor.hpp"
 
 namespace snake3::app {
 namespace {
@@ -138,6 +138,57 @@ TEST(FaultMonitor, TorqueFoundOffIsAFaultAtOnce) {
   EXPECT_EQ(m.fault().id, 12);
   EXPECT_DOUBLE_EQ(m.fault().t_s, 1.01);
   EXPECT_STREQ(to_string(m.fault().kind), "torque found off");
+}
+
+TEST(FaultMonitor, AServoNotReadWithinItsBoundIsUnsupervised) {
+  FaultMonitor m(three_servos());
+  m.set_supervision_bounds(0.5, 0.4);
+  m.check_supervision(1.0);  // starts every servo's clock
+  for (int tick = 1; tick <= 49; ++tick) {
+    const double t = 1.0 + 0.01 * tick;
+    // Joints 0 and 1 are read every tick; joint 2's feedback never (no time for it), its
+    // Torque Enable every tick.
+    for (int j = 0; j < 2; ++j) {
+      m.on_read(j, ReadKind::kFeedback, t);
+      m.on_read(j, ReadKind::kTorqueEnable, t);
+    }
+    m.on_read(2, ReadKind::kTorqueEnable, t);
+    m.check_supervision(t);
+    ASSERT_FALSE(m.tripped()) << t;
+  }
+  m.check_supervision(1.51);
+  ASSERT_TRUE(m.tripped());
+  EXPECT_EQ(m.fault().kind, FaultKind::kUnsupervised);
+  EXPECT_EQ(m.fault().joint, 3);
+  EXPECT_EQ(m.fault().id, 13);
+  EXPECT_EQ(m.fault().code, static_cast<int>(ReadKind::kFeedback));
+  EXPECT_NEAR(m.fault().value, 0.51, 1e-9);
+  EXPECT_DOUBLE_EQ(m.fault().bound_s, 0.5);
+}
+
+TEST(FaultMonitor, AMissingReplyIsAReadThatFinished) {
+  // Supervision counts a read that ended without a usable reply as a read: the missing-reply
+  // rule judges it, not the bound.
+  FaultMonitor m(three_servos());
+  m.set_supervision_bounds(0.5, 0.5);
+  m.check_supervision(0.0);
+  for (int tick = 1; tick <= 100; ++tick) {
+    const double t = 0.01 * tick;
+    for (int j = 0; j < 3; ++j) {
+      m.on_read(j, ReadKind::kFeedback, t);
+      m.on_read(j, ReadKind::kTorqueEnable, t);
+    }
+    m.check_supervision(t);
+  }
+  EXPECT_FALSE(m.tripped());
+  // The Torque Enable bound on its own.
+  FaultMonitor m2(three_servos());
+  m2.set_supervision_bounds(0, 0.25);  // feedback unchecked
+  m2.check_supervision(0.0);
+  m2.check_supervision(0.3);
+  ASSERT_TRUE(m2.tripped());
+  EXPECT_EQ(m2.fault().code, static_cast<int>(ReadKind::kTorqueEnable));
+  EXPECT_EQ(m2.fault().joint, 1);
 }
 
 }  // namespace

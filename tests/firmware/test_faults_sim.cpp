@@ -1,8 +1,8 @@
 // Every fault of the virtual bus's fault list (sim_bus chain_config.hpp: silent, stuck, alarm
-// overload/overheat/voltage, vanish, drop, corrupt, delay) and the missed-deadline budget end as
-// the fault rules say: the loop stops commanding new motion within two ticks, applies the policy
-// (hold: healthy servos keep the last pose with torque on; relax: torque off on all), names the
-// servo, the fault and the time, writes the telemetry whole, and exits 3. Nothing hangs.
+// overload/overheat/voltage, vanish, drop, corrupt, delay) end as the fault rules say: the loop
+// stops commanding new motion within two ticks, applies the policy (hold: healthy servos keep the
+// last pose with torque on; relax: torque off on all), names the servo, the fault and the time,
+// writes the telemetry whole, and exits 3. Nothing hangs.
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -15,11 +15,7 @@ namespace {
 
 using std::chrono::microseconds;
 using std::chrono::milliseconds;
-using testing::chain_1_to_8;
-using testing::fum_config;
-using testing::read_csv;
-using testing::sim_options;
-using testing::temp_csv;
+using namespace testing;  // sim_fixture.hpp
 
 struct FaultCase {
   const char* name;
@@ -79,19 +75,15 @@ std::vector<FaultCase> cases() {
        {FaultKind::kNoReply},
        -1,
        0.2},
+      // Replies later than a whole period: no read fits a tick any more, so supervision (or
+      // the missing replies before the bus has learnt the delay) stops the run; the loop
+      // itself is never late (a slower responder only degrades the feedback:
+      // test_late_responder_sim.cpp).
       {"delay",
-       [](sim::VirtualBus& vb, hal::Nanos) { vb.delay_replies(milliseconds(5)); },
-       {FaultKind::kNoReply, FaultKind::kDeadlines},
+       [](sim::VirtualBus& vb, hal::Nanos) { vb.delay_replies(milliseconds(15)); },
+       {FaultKind::kNoReply, FaultKind::kUnsupervised},
        -1,
-       0.2},
-      // 400 Hz: the start-up wire budget fits 6 reads a tick; 400 us of extra reply delay
-      // (still inside the reply timeout) makes every tick overrun its 2.5 ms period.
-      {"deadlines",
-       [](sim::VirtualBus& vb, hal::Nanos) { vb.delay_replies(microseconds(400)); },
-       {FaultKind::kDeadlines},
-       0,
-       0.2,
-       {"loop.rate_hz=400"}},
+       0.6},
   };
 }
 
@@ -106,11 +98,7 @@ TEST_P(Faults, EndWithThePolicyTheTelemetryAndExit3) {
   auto overrides = fc.overrides;
   overrides.push_back("loop.on_fault=" + policy);
   Robot robot(vb.port(), vb.clock(), pin, fum_config(overrides), sim_options(20.0, csv));
-  ASSERT_TRUE(robot.open_and_check());
-  ASSERT_TRUE(robot.configure_servos());
-  ASSERT_TRUE(robot.plan_gait());
-  ASSERT_TRUE(robot.activate());
-  ASSERT_TRUE(robot.begin_loop());
+  ASSERT_NO_FATAL_FAILURE(testing::start_loop(robot));
   while (robot.gait_time_s() < 3.0) ASSERT_TRUE(robot.tick());
   const double t_inject = robot.gait_time_s();
   fc.inject(vb, vb.clock().now());
@@ -173,7 +161,7 @@ std::string case_name(const ::testing::TestParamInfo<Faults::ParamType>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SimFaultList, Faults,
-                         ::testing::Combine(::testing::Range<std::size_t>(0, 10),
+                         ::testing::Combine(::testing::Range<std::size_t>(0, cases().size()),
                                             ::testing::Values("hold", "relax")),
                          case_name);
 

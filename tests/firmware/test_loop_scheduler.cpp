@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "manual_clock.hpp"
-#include "src/loop_scheduler.hpp"
+#include "run/loop_scheduler.hpp"
 
 namespace snake3::app {
 namespace {
@@ -91,6 +91,50 @@ TEST(LoopScheduler, AnOnTimeTickResetsTheRun) {
   (void)s.end_tick();
   EXPECT_EQ(s.consecutive_misses(), 0);
   EXPECT_EQ(s.total_misses(), 1);
+}
+
+// A 2 s stop of the process (SIGSTOP/SIGCONT, a swap storm) between two ticks: the tick after
+// it is flagged stalled with the gap, its skipped slots count as misses, and ending that tick on
+// time does not clear them (it used to: the budget never saw the stop).
+TEST(LoopScheduler, AStopOfTheProcessIsAStallAndEndingTheNextTickOnTimeKeepsItsMisses) {
+  ManualClock clock;
+  LoopScheduler s(clock, milliseconds(10), 10, milliseconds(100));
+  s.start();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_FALSE(s.wait_next().stalled);
+    clock.advance(microseconds(500));
+    (void)s.end_tick();
+  }
+  clock.advance(std::chrono::seconds(2));
+  const TickTiming t = s.wait_next();
+  EXPECT_TRUE(t.stalled);
+  EXPECT_GE(t.gap, std::chrono::seconds(2) - milliseconds(10));
+  EXPECT_EQ(t.skipped, 199);  // 1990.5 ms behind: 199 whole slots
+  clock.advance(microseconds(500));
+  (void)s.end_tick();
+  EXPECT_EQ(s.consecutive_misses(), 199);
+  EXPECT_TRUE(s.budget_exceeded());
+  EXPECT_EQ(s.worst_gap(), t.gap);
+  // The next tick on time in its own slot clears the run.
+  EXPECT_FALSE(s.wait_next().stalled);
+  clock.advance(microseconds(500));
+  (void)s.end_tick();
+  EXPECT_EQ(s.consecutive_misses(), 0);
+}
+
+TEST(LoopScheduler, LatenessUpToTheStallBoundIsNotAStall) {
+  ManualClock clock;
+  LoopScheduler s(clock, milliseconds(10), 10, milliseconds(100));
+  s.start();
+  (void)s.wait_next();
+  clock.advance(milliseconds(100));  // the tick's own work ran 100 ms: the next starts 90 late
+  (void)s.end_tick();
+  const TickTiming t = s.wait_next();
+  EXPECT_FALSE(t.stalled);
+  EXPECT_EQ(t.gap, milliseconds(90));
+  clock.advance(milliseconds(111));
+  (void)s.end_tick();
+  EXPECT_TRUE(s.wait_next().stalled);  // 101 ms after its slot
 }
 
 }  // namespace

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "cli/exit_codes.hpp"
+#include "maintenance/maintenance.hpp"
 #include "snake3/dxl/units.hpp"
 #include "snake3/hal/direction_pin.hpp"
 #include "snake3/sim/control_table.hpp"
 #include "snake3/sim/virtual_bus.hpp"
-#include "src/exit_codes.hpp"
-#include "src/maintenance.hpp"
 
 namespace snake3::app {
 namespace {

@@ -13,11 +13,7 @@
 namespace snake3::app {
 namespace {
 
-using testing::chain_1_to_8;
-using testing::fum_config;
-using testing::read_csv;
-using testing::sim_options;
-using testing::temp_csv;
+using namespace testing;  // sim_fixture.hpp
 
 TEST(Outputs, ATelemetryPathThatIsNotARegularFileIsExit2BeforeAnyByteOnTheBus) {
   const auto target = temp_csv("outputs-target");

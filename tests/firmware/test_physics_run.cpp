@@ -12,53 +12,38 @@
 #include <string>
 #include <vector>
 
+#include "cli/connection.hpp"
+#include "cli/exit_codes.hpp"
+#include "run/physics_run.hpp"
+#include "sim_connection.hpp"
 #include "sim_fixture.hpp"
 #include "snake3/physics/physics_load_model.hpp"
-#include "src/connection.hpp"
-#include "src/exit_codes.hpp"
-#include "src/physics_run.hpp"
 
 namespace snake3::app {
 namespace {
 
-using testing::Csv;
-using testing::fum_config;
-using testing::read_csv;
-using testing::sim_options;
-using testing::temp_csv;
+using namespace testing;  // sim_fixture.hpp, sim_connection.hpp
 
 constexpr int kJoints = 8;
-// The AX-12's Overload bit of the error byte (docs/protocol.md, "Error byte").
-constexpr std::uint8_t kOverloadBit = 0x20;
 
-struct PhysicsRun {
-  int exit_code = -1;
-  RunSummary summary;
-  double start_com_x = 0, end_com_x = 0;  // the model's own CoM, before and after the run
-  std::string startup_error;
+// A run and the model's own CoM, before and after it.
+struct PhysicsRun : testing::ConnectionRun {
+  double start_com_x = 0, end_com_x = 0;
 };
 
 // The connection of `snake3 run --sim` for `cfg` (sim.backend: physics), the Robot on it.
 PhysicsRun run_on_physics(const config::Config& cfg, RunOptions opt) {
-  ConnectionFlags flags;
-  flags.sim = true;
-  std::string error;
-  int code = 0;
-  auto conn = Connection::from_flags(flags, cfg, error, code);
   PhysicsRun r;
-  if (!conn) {
-    ADD_FAILURE() << "connection: " << error;
-    return r;
-  }
-  EXPECT_NE(conn->physics(), nullptr) << "sim.backend: physics gave no physics";
-  if (conn->physics() == nullptr) return r;
-  r.start_com_x = conn->physics()->com().x;
-  opt.port_path = conn->path();
-  opt.telemetry_extra = physics_telemetry(*conn);
-  Robot robot(conn->port(), conn->clock(), conn->pin(), cfg, opt);
-  r.exit_code = testing::run_steps(robot, r.startup_error);
-  r.summary = robot.summary();
-  r.end_com_x = conn->physics()->com().x;
+  static_cast<testing::ConnectionRun&>(r) = testing::run_on_connection(
+      cfg, std::move(opt),
+      [&](Connection& conn, RunOptions& o) {
+        EXPECT_NE(conn.physics(), nullptr) << "sim.backend: physics gave no physics";
+        if (conn.physics() == nullptr) return false;
+        r.start_com_x = conn.physics()->com().x;
+        o.telemetry_extra = physics_telemetry(conn);
+        return true;
+      },
+      [&](Connection& conn) { r.end_com_x = conn.physics()->com().x; });
   return r;
 }
 
@@ -167,32 +152,15 @@ TEST_P(OverloadOnPhysics, AGaitThePlannerRefusesOverloadsTheVirtualServosAndStop
   RunOptions opt = sim_options(8.0, csv);
   opt.plan_check = false;
   const PhysicsRun r = run_on_physics(cfg, opt);
-  ASSERT_EQ(r.exit_code, kExitFault) << "outcome: " << r.summary.outcome;
+  // Stopped mid-gait by the overload fault rules.
+  ASSERT_NO_FATAL_FAILURE(testing::expect_overload_stop(r, 8.0, kJoints));
   const Fault& f = r.summary.fault;
-  // The servo's own Overload alarm (its error byte) or the monitor's measured-load rule: both
-  // are the overload fault rules; never a range, a bus or a deadline fault.
-  const bool servo_overload =
-      f.kind == FaultKind::kServoError && (f.error_bits & kOverloadBit) != 0;
-  EXPECT_TRUE(servo_overload || f.kind == FaultKind::kOverload) << r.summary.fault_text;
-  EXPECT_NE(r.summary.fault_text.find("overload"), std::string::npos) << r.summary.fault_text;
-  ASSERT_GE(f.joint, 1);
-  ASSERT_LE(f.joint, kJoints);
   EXPECT_EQ(r.summary.goals_refused, 0);
-  // It stopped mid-gait, and the faulted servo's measured load came near the torque limit: the
-  // alarm fires on the first motion piece past it, the reads sample it every 10 ms.
-  EXPECT_LT(r.summary.gait_time_s, 8.0);
+  // The faulted servo's measured load came near the torque limit: the alarm fires on the first
+  // motion piece past it, the reads sample it every 10 ms.
   const auto j = static_cast<std::size_t>(f.joint - 1);
   EXPECT_GT(r.summary.joints[j].peak_load_nm, 0.9 * 1.5) << "joint " << f.joint;
-  // The telemetry shows the Overload bit in that servo's error byte.
-  const Csv c = read_csv(csv);
-  ASSERT_FALSE(c.rows.empty());
-  const std::size_t err = c.col("err" + std::to_string(f.joint));
-  bool overload_in_telemetry = false;
-  for (const auto& row : c.rows) {
-    overload_in_telemetry =
-        overload_in_telemetry || (!row[err].empty() && (std::stoi(row[err]) & kOverloadBit) != 0);
-  }
-  EXPECT_TRUE(overload_in_telemetry || f.kind == FaultKind::kOverload);
+  ASSERT_NO_FATAL_FAILURE(testing::expect_overload_in_telemetry(csv, f));
   std::filesystem::remove(csv);
 }
 

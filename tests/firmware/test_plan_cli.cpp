@@ -14,9 +14,9 @@
 #include <string_view>
 #include <vector>
 
-#include "src/cli.hpp"
-#include "src/command.hpp"
-#include "src/exit_codes.hpp"
+#include "cli/cli.hpp"
+#include "cli/exit_codes.hpp"
+#include "commands/command.hpp"
 
 namespace {
 
@@ -213,6 +213,116 @@ TEST(PlanCli, HelpExits0AndListsTheFlags) {
   for (const char* flag : {"--config", "--set", "--rate", "--csv", "--plot"}) {
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// `maneuvers:` in the plan: one line per lift and lowering after the gait's report, with the
+// holding joint's torque against the usable one, the clearance and the CoM margin, and PASS; a
+// lift beyond the limits REFUSED naming the limit and the most links, and exit 4 as `snake3 run`.
+TEST(PlanCli, TheManeuversArePrintedOneLineEachAndAPassingLiftExits0) {
+  const auto r =
+      plan({"--config", cfg("fum-snake3.yaml"), "--set", "limits.torque_margin=0.2", "--set",
+            "maneuvers=[{lift_head: {at: 1.0, links: 2}}, {lower_head: {at: 12.5}}]"});
+  ASSERT_EQ(r.code, snake3::app::kExitOk) << r.err;
+  const auto at = r.out.find("maneuvers: 2 entries, usable torque 1.200 N·m\n");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_LT(r.out.find("limits: all respected"), at) << "after the gait's report";
+  // The hand statics of docs/terrain.md: two links at 30 deg hold 0.197 N·m at joint 2, the head
+  // tip 0.074 m up.
+  EXPECT_NE(r.out.find("  maneuvers[0] lift_head at 1.00 s: 2 links at 30 deg over 1.5 s, joint 2 "
+                       "holds 0.197 of 1.200 N·m usable"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("head tip 0.074 m clear, the lifted links at least 0.037 m, CoM margin "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(
+      r.out.find("  maneuvers[1] lower_head at 12.50 s over 1.5 s, back into the wave by 14.00 s: "
+                 "PASS\n"),
+      std::string::npos)
+      << r.out;
+  const auto line0 = r.out.substr(at, r.out.find("maneuvers[1]") - at);
+  EXPECT_NE(line0.find(": PASS\n"), std::string::npos) << line0;
+  EXPECT_EQ(r.err, "");
+}
+
+TEST(PlanCli, ALiftBeyondTheLimitsIsRefusedWithExit4NamingTheLimitAndTheMostLinks) {
+  const auto r = plan({"--config", cfg("fum-snake3.yaml"), "--set", "limits.torque_margin=0.2",
+                       "--set", "maneuvers=[{lift_head: {at: 1.0, links: 5}}]"});
+  EXPECT_EQ(r.code, snake3::app::kExitRefused) << r.out << r.err;
+  EXPECT_NE(r.out.find("  maneuvers[0] lift_head at 1.00 s: 5 links at 30 deg over 1.5 s: "
+                       "REFUSED: lift_head 5 links at 30 deg: clearance: "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("the most links this body lifts at 30 deg within the limits is 4\n"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.err.find("snake3 plan: refused: maneuvers[0].lift_head 5 links at 30 deg: "
+                       "clearance"),
+            std::string::npos)
+      << r.err;
+  // The gait itself passes: the refusal is the lift's alone.
+  EXPECT_NE(r.out.find("limits: all respected"), std::string::npos);
+  // A weaker servo: four links refused on the torque at joint 4, the most being 3.
+  const auto weak =
+      plan({"--config", cfg("fum-snake3.yaml"), "--set", "limits.max_torque_nm=0.7", "--set",
+            "limits.torque_margin=0", "--set", "maneuvers=[{lift_head: {at: 1.0, links: 4}}]"});
+  EXPECT_EQ(weak.code, snake3::app::kExitRefused) << weak.out << weak.err;
+  EXPECT_NE(weak.out.find("REFUSED: lift_head 4 links at 30 deg: joint torque at joint 4"),
+            std::string::npos)
+      << weak.out;
+  EXPECT_NE(weak.out.find("the most links this body lifts at 30 deg within the limits is 3"),
+            std::string::npos)
+      << weak.out;
+}
+
+}  // namespace
+
+namespace {
+
+// `--telemetry-plot RUN.csv --plot FILE.png`: a physics run's telemetry drawn as a film strip;
+// a CSV without the physics columns, a missing one, or no --plot exit 2 naming what.
+TEST(PlanCli, APhysicsRunsTelemetryIsDrawnAsAFilmStrip) {
+  const auto csv = temp("run.csv");
+  {
+    std::ofstream f(csv);
+    f << "t";
+    for (const char* k : {"goal", "pos", "speed", "load", "err"}) {
+      for (int j = 1; j <= 8; ++j) f << ',' << k << j;
+    }
+    f << ",tick_us,late_us,com_x_m,com_z_m\n";
+    for (int r = 0; r < 200; ++r) {
+      f << 0.01 * r;
+      for (int k = 0; k < 2; ++k) {
+        for (int j = 1; j <= 8; ++j) f << ',' << 0.3 * std::sin(0.05 * r + j);
+      }
+      for (int k = 0; k < 24; ++k) f << ",0";
+      f << ",2000,0," << -0.33 + 0.001 * r << ",0.03\n";
+    }
+  }
+  const auto png = temp("run.png");
+  fs::remove(png);
+  const auto r =
+      plan({"--config", cfg("fum-snake3.yaml"), "--set", "terrain=[{gap: {at: 0.05, width: 0.15}}]",
+            "--telemetry-plot", csv.string(), "--plot", png.string()});
+  EXPECT_EQ(r.code, snake3::app::kExitOk) << r.err;
+  EXPECT_NE(r.out.find("as a film strip, 200 rows"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_GT(fs::file_size(png), 20'000U);
+
+  const auto no_plot = plan({"--config", cfg("fum-snake3.yaml"), "--telemetry-plot", csv.string()});
+  EXPECT_EQ(no_plot.code, snake3::app::kExitUsage);
+  EXPECT_NE(no_plot.err.find("needs --plot FILE.png"), std::string::npos) << no_plot.err;
+  const auto missing = plan({"--config", cfg("fum-snake3.yaml"), "--telemetry-plot",
+                             "/nonexistent/run.csv", "--plot", png.string()});
+  EXPECT_EQ(missing.code, snake3::app::kExitUsage);
+  EXPECT_NE(missing.err.find("/nonexistent/run.csv: cannot open"), std::string::npos)
+      << missing.err;
+  fs::remove(csv);
+  fs::remove(png);
 }
 
 }  // namespace

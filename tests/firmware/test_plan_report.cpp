@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "plan/plan_report.hpp"
 #include "snake3/config/plan_advice.hpp"
-#include "src/plan_report.hpp"
 
 namespace {
 

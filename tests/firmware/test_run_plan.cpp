@@ -4,14 +4,17 @@
 // run of 10^6 s plans like one of 20 s.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <thread>
 
+#include "cli/exit_codes.hpp"
+#include "run/signals.hpp"
 #include "sim_fixture.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/hal/direction_pin.hpp"
-#include "src/exit_codes.hpp"
 
 namespace snake3::app {
 namespace {
@@ -105,6 +108,36 @@ TEST(RunPlan, LongRunsPlanInBoundedWork) {
     EXPECT_EQ(robot.trajectory()->end_time_s(), d);
     EXPECT_GT(robot.summary().joints[3].peak_predicted_torque_nm, 0.5);
   }
+}
+
+// A stop signal while the planner checks a long gait ends the start-up within one poll of the
+// planner's cancellation hook (exit 0, torque never enabled, the port never opened), not when
+// the check is done. The gait: a 600 s paper profile, checked sample by sample (120 001
+// samples, seconds of work).
+TEST(RunPlan, AStopSignalDuringPlanningEndsItPromptly) {
+  sim::VirtualBus vb(chain_1_to_8());
+  hal::NoDirectionPin pin;
+  RunOptions opt = sim_options(kConfiguredDuration);
+  opt.handle_signals = true;
+  Robot robot(vb.port(), vb.clock(), pin,
+              fum_config({"gait.profile=paper", "gait.duration=600", "gait.accel=0.001"}), opt);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread stopper([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    request_stop();  // as the SIGINT handler does
+  });
+  const int rc = robot.run();
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stopper.join();
+  clear_stop_requests();  // the counter outlives the handlers: leave none for the next test
+  EXPECT_EQ(rc, kExitOk);
+  EXPECT_LT(took, 1.0) << "planning was not cut short";
+  EXPECT_NE(robot.summary().outcome.find("during start-up, torque never enabled"),
+            std::string::npos)
+      << robot.summary().outcome;
+  EXPECT_EQ(robot.summary().plan_samples_checked, 0) << "the check ran to its end";
+  EXPECT_FALSE(vb.port().is_open());
+  EXPECT_EQ(vb.virtual_port().tx_busy_until(), hal::Nanos{0}) << "a byte went on the bus";
 }
 
 }  // namespace

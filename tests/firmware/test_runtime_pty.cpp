@@ -1,11 +1,8 @@
 // The runtime's contracts with the real binaries over a pty against dxl-sim: a servo that goes
 // limp or resets mid-gait stops the run (exit 3 within 0.5 s, naming it), and a SIGKILL leaves
 // a telemetry file of whole rows that reaches to within a batch (100 ms) of the kill.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,113 +18,21 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
+#include "../support/pty_child.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using namespace snake3_test;
 
-const std::string kSnake3 = SNAKE3_BIN;
-const std::string kDxlSim = DXL_SIM_BIN;
-const std::string kConfig = std::string(SNAKE3_SOURCE_DIR) + "/configs/fum-snake3.yaml";
 // A pty on a shared, loaded host wakes a reader milliseconds late at times.
-const std::string kPtyMargin = "bus.reply_margin_us=20000";
-const std::string kLatenessBudget = "loop.missed_deadline_budget=100000";
-
-std::string tmp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          ("snake3-rt-" + std::to_string(::getpid()) + "-" + name))
-      .string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-// A child process with stdout and stderr in files; killed on destruction if still running.
-struct Child {
-  pid_t pid = -1;
-  std::string out, err;
-  Child(const std::vector<std::string>& argv, const std::string& tag)
-      : out(tmp(tag + ".out")), err(tmp(tag + ".err")) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    EXPECT_EQ(posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  int wait(std::chrono::milliseconds timeout) {
-    const auto end = Clock::now() + timeout;
-    int status = 0;
-    while (Clock::now() < end) {
-      if (waitpid(pid, &status, WNOHANG) == pid) {
-        pid = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(5ms);
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-    pid = -1;
-    return -1;
-  }
-  [[nodiscard]] bool running() const { return pid > 0 && ::kill(pid, 0) == 0; }
-  ~Child() {
-    if (pid > 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-    std::filesystem::remove(out);
-    std::filesystem::remove(err);
-  }
-};
-
-// dxl-sim on a pty; `started` is taken when its first line (the pty path) is seen.
-struct DxlSim {
-  Child child;
-  std::string pty;
-  Clock::time_point started;
-  DxlSim(std::vector<std::string> flags, const std::string& tag) : child(with(flags), tag) {
-    for (int i = 0; i < 600 && pty.empty(); ++i) {
-      const auto s = slurp(child.out);
-      if (auto nl = s.find('\n'); nl != std::string::npos) pty = s.substr(0, nl);
-      if (pty.empty()) std::this_thread::sleep_for(5ms);
-    }
-    started = Clock::now();
-    EXPECT_FALSE(pty.empty()) << "dxl-sim gave no pty: " << slurp(child.err);
-  }
-  static std::vector<std::string> with(std::vector<std::string> flags) {
-    flags.insert(flags.begin(), kDxlSim);
-    return flags;
-  }
-  ~DxlSim() {
-    if (child.pid > 0) {
-      ::kill(child.pid, SIGINT);
-      (void)child.wait(3s);
-    }
-  }
-};
-
-// Polls the child's stderr for `text`; the time it was first seen, or nullopt at the timeout.
-std::optional<Clock::time_point> wait_for_log(const Child& c, const std::string& text,
-                                              std::chrono::milliseconds timeout) {
-  const auto end = Clock::now() + timeout;
-  while (Clock::now() < end) {
-    if (slurp(c.err).find(text) != std::string::npos) return Clock::now();
-    std::this_thread::sleep_for(2ms);
-  }
-  return std::nullopt;
-}
+// A floor well above a pty's scheduling and still inside a tick's read window (a floor longer than
+// the window would leave no read that can start: every servo unsupervised).
+const std::string kPtyMargin = "bus.reply_margin_us=5000";
+// For the same reason a tick may start more than the default loop.max_stall_s (0.1 s) after its
+// slot: the stall bound is lifted with the budget (tests/firmware/test_signals_pty.cpp tests it).
+const std::string kStallBound = "loop.max_stall_s=10";
 
 double since(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -142,8 +47,8 @@ TEST(RuntimePty, ALimpAndAResetServoMidGaitAreExit3Within05sNamingTheServo) {
   auto run = [](const std::string& pty, const std::string& tag) {
     return std::make_unique<Child>(
         std::vector<std::string>{kSnake3, "run", "--config", kConfig, "--port", pty, "--set",
-                                 kPtyMargin, "--set", kLatenessBudget, "--duration", "30",
-                                 "--no-rt"},
+                                 kPtyMargin, "--set", kLatenessBudget, "--set", kStallBound,
+                                 "--duration", "30", "--no-rt"},
         tag);
   };
   auto a = run(limp.pty, "limp");
@@ -177,9 +82,10 @@ TEST(RuntimePty, ALimpAndAResetServoMidGaitAreExit3Within05sNamingTheServo) {
 TEST(RuntimePty, ASigkillLeavesWholeRowsUpToWithinABatchOfTheKill) {
   DxlSim sim({"--ids", "1-8", "--wire-timing"}, "kill-sim");
   const auto csv = tmp("kill.csv");
-  Child c({kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
-           kLatenessBudget, "--duration", "30", "--no-rt", "--telemetry", csv},
-          "kill");
+  Child c(
+      {kSnake3, "run", "--config", kConfig, "--port", sim.pty, "--set", kPtyMargin, "--set",
+       kLatenessBudget, "--set", kStallBound, "--duration", "30", "--no-rt", "--telemetry", csv},
+      "kill");
   const auto begun = wait_for_log(c, "approach to the first pose: ", 6s);
   ASSERT_TRUE(begun) << slurp(c.err);
   // "approach to the first pose: A s at ...": the gait starts A s (and a tick) after the log.

@@ -12,25 +12,21 @@
 #include <new>
 
 #include "../support/counting_new.hpp"
+#include "cli/connection.hpp"
+#include "run/physics_run.hpp"
+#include "run/run_summary.hpp"
+#include "run/signals.hpp"
 #include "sim_fixture.hpp"
 #include "snake3/config/gait_params.hpp"
 #include "snake3/dxl/control_table.hpp"
 #include "snake3/gait/plan.hpp"
 #include "snake3/gait/trajectory.hpp"
 #include "snake3/hal/direction_pin.hpp"
-#include "src/connection.hpp"
-#include "src/physics_run.hpp"
-#include "src/run_summary.hpp"
-#include "src/signals.hpp"
 
 namespace snake3::app {
 namespace {
 
-using testing::chain_1_to_8;
-using testing::fum_config;
-using testing::read_csv;
-using testing::sim_options;
-using testing::temp_csv;
+using namespace testing;  // sim_fixture.hpp
 
 // The simulator below the port and clock is not firmware code: allocations inside it (its
 // byte queues) are not counted. Everything above them (Robot, Bus, parser, trajectory,
@@ -196,11 +192,7 @@ TEST(RuntimeSim, CalibrationOffsetAndDirectionMoveTheLimitsAndGoals) {
 // Starts the robot, then runs 700 ticks counting every operator new of the firmware (the
 // simulator below the port and clock excepted) and any exception out of a tick.
 void expect_ticks_neither_allocate_nor_throw(Robot& robot) {
-  ASSERT_TRUE(robot.open_and_check());
-  ASSERT_TRUE(robot.configure_servos());
-  ASSERT_TRUE(robot.plan_gait());
-  ASSERT_TRUE(robot.activate());
-  ASSERT_TRUE(robot.begin_loop());
+  ASSERT_NO_FATAL_FAILURE(testing::start_loop(robot));
   for (int i = 0; i < 20; ++i) ASSERT_TRUE(robot.tick());
   int ticks = 0;
   long allocations = 0;
@@ -271,21 +263,27 @@ TEST(RuntimeSim, TheTickOnThePhysicsBackendWithTheCoMColumnsNeitherAllocatesNorT
 }
 #endif
 
-class SignalStop : public ::testing::TestWithParam<const char*> {};
+// 30 s of the shipped gait with the loop.on_fault policy of the parameter and the run's signal
+// handlers in place, started and ticked to 4 s of gait.
+class SignalStop : public ::testing::TestWithParam<const char*> {
+ protected:
+  void SetUp() override {
+    ASSERT_NO_FATAL_FAILURE(testing::start_loop(robot));
+    while (robot.gait_time_s() < 4.0) ASSERT_TRUE(robot.tick());
+  }
+  static RunOptions options() {
+    auto opt = sim_options(30.0);
+    opt.handle_signals = true;
+    return opt;
+  }
+
+  const std::string policy = GetParam();
+  sim::VirtualBus vb{chain_1_to_8()};
+  hal::NoDirectionPin pin;
+  Robot robot{vb.port(), vb.clock(), pin, fum_config({"loop.on_fault=" + policy}), options()};
+};
 
 TEST_P(SignalStop, SigintBringsTheGaitToRestWithinOneSecondThenAppliesThePolicy) {
-  const std::string policy = GetParam();
-  sim::VirtualBus vb(chain_1_to_8());
-  hal::NoDirectionPin pin;
-  auto opt = sim_options(30.0);
-  opt.handle_signals = true;
-  Robot robot(vb.port(), vb.clock(), pin, fum_config({"loop.on_fault=" + policy}), opt);
-  ASSERT_TRUE(robot.open_and_check());
-  ASSERT_TRUE(robot.configure_servos());
-  ASSERT_TRUE(robot.plan_gait());
-  ASSERT_TRUE(robot.activate());
-  ASSERT_TRUE(robot.begin_loop());
-  while (robot.gait_time_s() < 4.0) ASSERT_TRUE(robot.tick());
   const double t_signal = robot.gait_time_s();
   std::raise(SIGINT);  // the handler installed by begin_loop only sets a flag
   int ticks = 0;
@@ -306,18 +304,6 @@ TEST_P(SignalStop, SigintBringsTheGaitToRestWithinOneSecondThenAppliesThePolicy)
 }
 
 TEST_P(SignalStop, ASecondSignalDuringTheRampAppliesThePolicyAtOnceAndAThirdChangesNothing) {
-  const std::string policy = GetParam();
-  sim::VirtualBus vb(chain_1_to_8());
-  hal::NoDirectionPin pin;
-  auto opt = sim_options(30.0);
-  opt.handle_signals = true;
-  Robot robot(vb.port(), vb.clock(), pin, fum_config({"loop.on_fault=" + policy}), opt);
-  ASSERT_TRUE(robot.open_and_check());
-  ASSERT_TRUE(robot.configure_servos());
-  ASSERT_TRUE(robot.plan_gait());
-  ASSERT_TRUE(robot.activate());
-  ASSERT_TRUE(robot.begin_loop());
-  while (robot.gait_time_s() < 4.0) ASSERT_TRUE(robot.tick());
   std::raise(SIGINT);
   // A quarter of the way down the ramp, mid-stride.
   for (int i = 0; i < 25; ++i) ASSERT_TRUE(robot.tick());

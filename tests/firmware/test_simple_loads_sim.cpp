@@ -13,47 +13,30 @@
 #include <string>
 #include <vector>
 
+#include "cli/connection.hpp"
+#include "cli/exit_codes.hpp"
+#include "sim_connection.hpp"
 #include "sim_fixture.hpp"
-#include "src/connection.hpp"
-#include "src/exit_codes.hpp"
 
 namespace snake3::app {
 namespace {
 
-using testing::Csv;
-using testing::fum_config;
-using testing::read_csv;
-using testing::sim_options;
-using testing::temp_csv;
+using namespace testing;  // sim_fixture.hpp, sim_connection.hpp
 
 constexpr int kJoints = 8;
-constexpr std::uint8_t kOverloadBit = 0x20;  // the AX-12 error byte's Overload bit
 
-struct SimpleRun {
-  int exit_code = -1;
-  RunSummary summary;
-  std::string startup_error;
-};
+using SimpleRun = testing::ConnectionRun;
 
 // The connection of `snake3 run --sim` for `cfg`, the Robot on it (Robot::run()'s steps, keeping
 // a start-up refusal's message).
 SimpleRun run_on_simple(const config::Config& cfg, RunOptions opt) {
-  ConnectionFlags flags;
-  flags.sim = true;
-  std::string error;
-  int code = 0;
-  auto conn = Connection::from_flags(flags, cfg, error, code);
-  SimpleRun r;
-  if (!conn) {
-    ADD_FAILURE() << "connection: " << error;
-    return r;
-  }
-  EXPECT_EQ(conn->physics(), nullptr);
-  opt.port_path = conn->path();
-  Robot robot(conn->port(), conn->clock(), conn->pin(), cfg, opt);
-  r.exit_code = testing::run_steps(robot, r.startup_error);
-  r.summary = robot.summary();
-  return r;
+  return testing::run_on_connection(
+      cfg, std::move(opt),
+      [](Connection& conn, RunOptions&) {
+        EXPECT_EQ(conn.physics(), nullptr);
+        return true;
+      },
+      [](Connection&) {});
 }
 
 // 10 s of the shipped gait (2 s ramp, cruise, stop ramp inside the cut). The model is the
@@ -113,30 +96,14 @@ TEST(SimpleBackendRun, AGaitRefusedForTorqueOverloadsTheServosAndStopsWithExit3)
   RunOptions opt = sim_options(8.0, csv);
   opt.plan_check = false;
   const SimpleRun r = run_on_simple(cfg, opt);
-  ASSERT_EQ(r.exit_code, kExitFault) << "outcome: " << r.summary.outcome;
+  ASSERT_NO_FATAL_FAILURE(testing::expect_overload_stop(r, 8.0, kJoints));
   const Fault& f = r.summary.fault;
-  const bool servo_overload =
-      f.kind == FaultKind::kServoError && (f.error_bits & kOverloadBit) != 0;
-  EXPECT_TRUE(servo_overload || f.kind == FaultKind::kOverload) << r.summary.fault_text;
-  EXPECT_NE(r.summary.fault_text.find("overload"), std::string::npos) << r.summary.fault_text;
-  ASSERT_GE(f.joint, 1);
-  ASSERT_LE(f.joint, kJoints);
-  EXPECT_LT(r.summary.gait_time_s, 8.0);
   // The faulted joint is one the plan loads beyond the limit. Its measured peak need not be:
   // the body's load steps when a point leaves the ground (the support set changes), so it can
   // pass 1.5 N·m between two 10 ms reads, and the alarm fires on the first motion piece past it.
   const auto j = static_cast<std::size_t>(f.joint - 1);
   EXPECT_GT(r.summary.joints[j].peak_predicted_torque_nm, 1.5) << "joint " << f.joint;
-  // The telemetry shows the Overload bit in that servo's error byte.
-  const Csv c = read_csv(csv);
-  ASSERT_FALSE(c.rows.empty());
-  const std::size_t err = c.col("err" + std::to_string(f.joint));
-  bool overload_in_telemetry = false;
-  for (const auto& row : c.rows) {
-    overload_in_telemetry =
-        overload_in_telemetry || (!row[err].empty() && (std::stoi(row[err]) & kOverloadBit) != 0);
-  }
-  EXPECT_TRUE(overload_in_telemetry || f.kind == FaultKind::kOverload);
+  ASSERT_NO_FATAL_FAILURE(testing::expect_overload_in_telemetry(csv, f));
   std::filesystem::remove(csv);
 }
 

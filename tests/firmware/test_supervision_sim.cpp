@@ -112,11 +112,7 @@ TEST(Supervision, ALargerBoundRidesThroughWhatTheDefaultCatches) {
   hal::NoDirectionPin pin;
   Robot robot(vb.port(), vb.clock(), pin, fum_config({"loop.max_tracking_error_deg=300"}),
               sim_options(5.0));
-  ASSERT_TRUE(robot.open_and_check());
-  ASSERT_TRUE(robot.configure_servos());
-  ASSERT_TRUE(robot.plan_gait());
-  ASSERT_TRUE(robot.activate());
-  ASSERT_TRUE(robot.begin_loop());
+  ASSERT_NO_FATAL_FAILURE(testing::start_loop(robot));
   while (robot.gait_time_s() < 1.0) ASSERT_TRUE(robot.tick());
   ASSERT_TRUE(vb.servo(4)->poke(dxl::kTorqueLimit.address, 0));
   while (robot.tick()) {

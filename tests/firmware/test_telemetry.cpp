@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "src/telemetry.hpp"
+#include "run/telemetry.hpp"
 
 namespace snake3::app {
 namespace {
@@ -234,6 +234,57 @@ TEST(Telemetry, AFailedWriteIsLatchedAndOnlyWholeRowsReachTheFile) {
     ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 8 * 5 + 2) << i;
   }
   std::filesystem::remove(path);
+}
+
+// A second writer of the same file (another run) is refused while the first holds it, naming
+// the holder's PID; the first run's rows are untouched. Once it is closed the file is free.
+TEST(Telemetry, ASecondRunOnTheSameFileIsRefusedNamingTheHolder) {
+  const std::string path = temp_path("telemetry-two");
+  std::string err;
+  auto first = TelemetryWriter::open(path, 2, true, err);
+  ASSERT_TRUE(first) << err;
+  TelemetryRow row;
+  row.t_s = 1.5;
+  first->append(row);
+  first->flush_batch();
+  std::string err2;
+  auto second = TelemetryWriter::open(path, 2, true, err2);
+  EXPECT_FALSE(second);
+  EXPECT_NE(err2.find("being written by another run (PID " + std::to_string(::getpid()) + ")"),
+            std::string::npos)
+      << err2;
+  ASSERT_TRUE(first->close());
+  const auto lines = lines_of(path);
+  ASSERT_EQ(lines.size(), 2U);  // the header and the first run's row, not truncated
+  EXPECT_EQ(lines[1].rfind("1.5", 0), 0U) << lines[1];
+  first.reset();
+  auto third = TelemetryWriter::open(path, 2, true, err2);
+  EXPECT_TRUE(third) << err2;
+  third.reset();
+  std::filesystem::remove(path);
+}
+
+// An input of the run (by device and inode: the file, a hard link to it) is never truncated.
+TEST(Telemetry, AnInputOfTheRunIsRefusedAndLeftAsItWas) {
+  const std::string input = temp_path("telemetry-input");
+  const std::string hard = temp_path("telemetry-input-hard");
+  std::ofstream(input) << "robot: {}\n";
+  std::filesystem::remove(hard);
+  std::filesystem::create_hard_link(input, hard);
+  const std::vector<TelemetryInput> inputs{{"the configuration (--config)", input}};
+  for (const std::string& path : {input, hard}) {
+    std::string err;
+    EXPECT_FALSE(TelemetryWriter::open(path, 2, true, err, {}, inputs)) << path;
+    EXPECT_NE(err.find("is the configuration (--config) " + input), std::string::npos) << err;
+    EXPECT_EQ(lines_of(input), std::vector<std::string>{"robot: {}"});
+  }
+  // Another file is fine, and an input that does not exist is no obstacle.
+  const std::string other = temp_path("telemetry-other");
+  std::string err;
+  EXPECT_TRUE(TelemetryWriter::open(
+      other, 2, true, err, {}, {{"the configuration (--config)", input}, {"x", "/nonexistent"}}))
+      << err;
+  for (const auto& p : {input, hard, other}) std::filesystem::remove(p);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 
+#include "fum_body.hpp"
 #include "snake3/dxl/bus.hpp"
 #include "snake3/gait/trajectory.hpp"
 #include "snake3/hal/direction_pin.hpp"
@@ -20,10 +21,10 @@
 #if SNAKE3_BENCH_FIRMWARE
 #include <filesystem>
 
+#include "cli/connection.hpp"
+#include "run/physics_run.hpp"
+#include "run/runtime.hpp"
 #include "snake3/config/config.hpp"
-#include "src/connection.hpp"
-#include "src/physics_run.hpp"
-#include "src/runtime.hpp"
 #endif
 
 namespace {
@@ -31,16 +32,8 @@ namespace {
 using namespace snake3;
 using namespace snake3::sim::physics;
 
-constexpr double kL = 0.0744444444, kM = 0.155555556;
-
-gait::GaitParams fum_gait() {
-  gait::GaitParams g;
-  g.alpha_rad = 0.5236;
-  g.kn = 2.0;
-  g.duration_s = 0.0;
-  g.wave_speed_mps = 0.05;
-  return g;
-}
+using namespace snake3::sim::physics::fum_body;
+constexpr double kL = kLinkLength, kM = kLinkMass;
 
 void BM_PhysicsAlone(benchmark::State& state) {
   const gait::Trajectory traj(gait::RobotParams::uniform_rods(9, kL, kM), fum_gait());

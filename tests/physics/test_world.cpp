@@ -7,15 +7,14 @@
 #include <cmath>
 #include <vector>
 
+#include "fum_body.hpp"
 #include "snake3/gait/trajectory.hpp"
 #include "snake3/physics/world.hpp"
 
 namespace snake3::sim::physics {
 namespace {
 
-constexpr int kLinks = 9;
-constexpr double kLinkLength = 0.0744444444;
-constexpr double kLinkMass = 0.155555556;
+using namespace fum_body;  // kLinks, kLinkLength, kLinkMass, the gaits
 
 struct CrawlRun {
   std::vector<double> com_x, com_z, torque;  // per 10 ms control tick; torque: all joints
@@ -53,17 +52,6 @@ CrawlRun crawl(const gait::GaitParams& g, double seconds, LinkEnd end = LinkEnd:
   return r;
 }
 
-gait::GaitParams fum_gait() {
-  gait::GaitParams g;
-  g.alpha_rad = 0.5236;
-  g.kn = 2.0;
-  g.profile = gait::Profile::kContinuous;
-  g.duration_s = 0.0;
-  g.wave_speed_mps = 0.05;
-  g.ramp_s = 2.0;
-  return g;
-}
-
 TEST(World, TheFirmwaresGaitCrawlsHeadFirst) {
   const CrawlRun r = crawl(fum_gait(), 12.0);
   // Head first is +x. After the 2 s ramp, more than a wave period (6.7 s) of steady crawl.
@@ -93,12 +81,8 @@ TEST(World, TheSameRunTwiceGivesTheSameNumbers) {
 }
 
 TEST(World, AGaitBeyondTheTorqueLimitSaturatesTheServos) {
-  // One wave with a large winding angle lifts half the body as a cantilever: the planner's
-  // Lagrange torques exceed 1.5 N·m (gait/ refuses it); the servos can only give 1.5 N·m.
-  gait::GaitParams g = fum_gait();
-  g.kn = 1.0;
-  g.alpha_rad = 1.4;
-  const CrawlRun r = crawl(g, 10.0);
+  // The servos can only give 1.5 N·m of what this gait asks.
+  const CrawlRun r = crawl(beyond_torque_gait(), 10.0);
   EXPECT_GT(r.saturated_s, 0.2) << "no servo reached full duty";
   EXPECT_GT(r.peak_torque_nm, 1.4);
   // Never more than the stall torque plus the back-EMF braking of a back-driven motor.

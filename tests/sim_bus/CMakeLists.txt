@@ -14,9 +14,9 @@ snake3_add_gtest(test_dynamics_load_model SOURCES test_dynamics_load_model.cpp
                  LIBS snake3_sim_dynamics_config LABELS unit)
 target_compile_definitions(test_dynamics_load_model PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Against the driver (tests/dynamixel is added before this folder).
-if(TARGET snake3_conformance_suite AND TARGET dxl-sim)
+if(TARGET snake3_conformance AND TARGET dxl-sim)
   snake3_add_gtest(test_conformance_sim SOURCES test_conformance_sim.cpp
-                   LIBS snake3_sim_bus snake3_conformance_suite LABELS conformance)
+                   LIBS snake3_sim_bus snake3_conformance LABELS conformance)
   target_compile_definitions(test_conformance_sim PRIVATE DXL_SIM_PATH="$<TARGET_FILE:dxl-sim>")
   add_dependencies(test_conformance_sim dxl-sim)
 endif()

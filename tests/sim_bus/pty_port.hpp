@@ -146,6 +146,7 @@ class DxlSim {
     if (out_ >= 0) ::close(out_);
   }
   [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
   int stop() {
     if (pid_ <= 0) return -1;
     kill(pid_, SIGTERM);

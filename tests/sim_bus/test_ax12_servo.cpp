@@ -157,6 +157,25 @@ TEST_F(Servo, ResetRestoresFactoryDefaultsAndIdOne) {
   EXPECT_EQ(reg(47), 0);
 }
 
+TEST(WornEeprom, AWriteIsAcknowledgedAndDoesNotTakeAResetStillDoes) {
+  ChainConfig cfg = ChainConfig::with_ids({1});
+  cfg.faults.worn_eeprom = {{1, 5}};
+  VirtualBus bus(cfg);
+  ASSERT_TRUE(bus.port().open("sim:", 1'000'000));
+  const auto tx = [&](const Bytes& b) { return test::transact(bus.port(), bus.clock(), b); };
+  const Bytes w = tx(packet(1, inst::kWrite, {5, 10, 20}));  // Return Delay and CW limit (lo)
+  ASSERT_EQ(w.size(), 6U);
+  EXPECT_EQ(w[4], 0);                         // acknowledged
+  EXPECT_EQ(bus.servo(1)->reg(5), 250);       // the worn cell kept its value
+  EXPECT_EQ(bus.servo(1)->reg(6), 20);        // its neighbour took the write
+  (void)tx(packet(1, inst::kWrite, {3, 4}));  // the ID cell is not worn
+  ASSERT_NE(bus.servo(4), nullptr);
+  EXPECT_EQ(tx(packet(4, inst::kReset)).size(), 6U);
+  ASSERT_NE(bus.servo(1), nullptr);
+  EXPECT_EQ(bus.servo(1)->reg(6), 0);               // factory again
+  EXPECT_FALSE(bus.servo(1)->set_worn_eeprom(24));  // RAM has no worn cells
+}
+
 TEST_F(Servo, ReplyToAnIdWriteComesFromTheOldId) {
   const Bytes r = write(1, 3, {9});
   ASSERT_EQ(r.size(), 6U);

@@ -9,6 +9,11 @@ namespace {
 
 using namespace std::chrono_literals;
 
+struct BadCase {
+  const char* yaml;
+  const char* expect;  // substring of the message
+};
+
 TEST(ParseIds, ListsAndRanges) {
   EXPECT_EQ(parse_ids("1-8"), (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8}));
   EXPECT_EQ(parse_ids("5,1,3-4,3"), (std::vector<int>{1, 3, 4, 5}));
@@ -89,16 +94,61 @@ faults:
   EXPECT_NE(typo.error().find("torque_of"), std::string::npos) << typo.error();
 }
 
+TEST(ChainYaml, ProtocolViolationFaults) {
+  auto c = parse_chain_config(R"(
+ids: 1-4
+faults:
+  ignore_return_delay: [3]
+  answer_broadcast: [2, 4]
+  bad_checksum: [{id: 1, probability: 0.25}]
+)",
+                              "chain.yaml");
+  ASSERT_TRUE(c) << c.error();
+  EXPECT_EQ(c->faults.ignore_return_delay, (std::vector<std::uint8_t>{3}));
+  EXPECT_EQ(c->faults.answer_broadcast, (std::vector<std::uint8_t>{2, 4}));
+  ASSERT_EQ(c->faults.bad_checksum.size(), 1U);
+  EXPECT_EQ(c->faults.bad_checksum[0].id, 1);
+  EXPECT_DOUBLE_EQ(c->faults.bad_checksum[0].probability, 0.25);
+
+  const BadCase bad[] = {
+      {"ids: 1\nfaults:\n  ignore_return_delay: 3\n", "faults.ignore_return_delay: must be a list"},
+      {"ids: 1\nfaults:\n  answer_broadcast: [300]\n", "faults.answer_broadcast[0]"},
+      {"ids: 1\nfaults:\n  bad_checksum: [{id: 1}]\n", "needs id and probability"},
+      {"ids: 1\nfaults:\n  bad_checksum: [{id: 1, probability: 2}]\n", "probability"},
+  };
+  for (const auto& bc : bad) {
+    auto r = parse_chain_config(bc.yaml, "c.yaml");
+    ASSERT_FALSE(r) << bc.yaml;
+    EXPECT_NE(r.error().find(bc.expect), std::string::npos) << r.error();
+  }
+}
+
+TEST(ChainYaml, AWornEepromCell) {
+  auto c =
+      parse_chain_config("ids: 1-2\nfaults:\n  worn_eeprom: [{id: 2, address: 5}]\n", "c.yaml");
+  ASSERT_TRUE(c) << c.error();
+  ASSERT_EQ(c->faults.worn_eeprom.size(), 1U);
+  EXPECT_EQ(c->faults.worn_eeprom[0].id, 2);
+  EXPECT_EQ(c->faults.worn_eeprom[0].address, 5);
+  const BadCase bad[] = {
+      {"ids: 1\nfaults:\n  worn_eeprom: [{id: 1}]\n", "needs id and address"},
+      {"ids: 1\nfaults:\n  worn_eeprom: [{id: 1, address: 25}]\n",
+       "faults.worn_eeprom[0].address: must be the address of an EEPROM register"},
+      {"ids: 1\nfaults:\n  worn_eeprom: [{id: 1, address: 10}]\n", "EEPROM register"},
+      {"ids: 1\nfaults:\n  worn_eeprom: {id: 1, address: 5}\n", "must be a list"},
+  };
+  for (const auto& bc : bad) {
+    auto r = parse_chain_config(bc.yaml, "c.yaml");
+    ASSERT_FALSE(r) << bc.yaml;
+    EXPECT_NE(r.error().find(bc.expect), std::string::npos) << r.error();
+  }
+}
+
 TEST(ChainYaml, RegistersByAddressToo) {
   auto c = parse_chain_config("servos:\n  - {id: 1, registers: {5: 10}}\n", "x.yaml");
   ASSERT_TRUE(c) << c.error();
   EXPECT_EQ(c->servos[0].registers.front(), (std::pair<std::uint8_t, std::uint16_t>{5, 10}));
 }
-
-struct BadCase {
-  const char* yaml;
-  const char* expect;  // substring of the message
-};
 
 TEST(ChainYaml, ErrorsNameLineAndKey) {
   const BadCase cases[] = {

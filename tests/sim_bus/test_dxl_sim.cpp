@@ -1,6 +1,8 @@
 // dxl-sim over its pseudo-terminal: started as a subprocess, spoken to with plain termios.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -197,6 +199,56 @@ TEST(DxlSim, ConfigFileDescribesTheChain) {
   unlink(cfg.c_str());
 }
 
+// Whether this process may ask for SCHED_FIFO (root or CAP_SYS_NICE), tried in a child.
+bool may_use_fifo() {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    sched_param sp{};
+    sp.sched_priority = 1;
+    _exit(sched_setscheduler(0, SCHED_FIFO, &sp) == 0 ? 0 : 1);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(DxlSim, AsksForRealTimePriorityAndLogsWhatItGot) {
+  const bool fifo = may_use_fifo();
+  const std::string log = temp_path("dxl-sim-rt-log");
+  {
+    DxlSim sim({"--ids", "1", "--rt-priority", "30", "--log", log});
+    ASSERT_FALSE(sim.path().empty());
+    EXPECT_EQ(sched_getscheduler(sim.pid()), fifo ? SCHED_FIFO : SCHED_OTHER);
+    sched_param sp{};
+    ASSERT_EQ(sched_getparam(sim.pid(), &sp), 0);
+    EXPECT_EQ(sp.sched_priority, fifo ? 30 : 0);
+    EXPECT_EQ(sim.stop(), 0);
+  }
+  const std::string text = read_file(log);
+  EXPECT_NE(text.find(fifo ? "realtime: SCHED_FIFO priority 30\n"
+                           : "realtime: SCHED_FIFO priority 30 refused ("),
+            std::string::npos)
+      << text;
+  unlink(log.c_str());
+
+  // --rt-priority 0: asks nothing.
+  {
+    DxlSim sim({"--ids", "1", "--rt-priority", "0", "--log", log});
+    ASSERT_FALSE(sim.path().empty());
+    EXPECT_EQ(sched_getscheduler(sim.pid()), SCHED_OTHER);
+    EXPECT_EQ(sim.stop(), 0);
+  }
+  EXPECT_NE(read_file(log).find("realtime: normal priority (--rt-priority 0)"), std::string::npos);
+  unlink(log.c_str());
+}
+
 TEST(DxlSim, BadOptionsAreUsageErrors) {
   DxlSim sim({"--drop", "2"});
   EXPECT_TRUE(sim.path().empty());
@@ -230,6 +282,8 @@ TEST(DxlSim, EveryUsageErrorExits2WithAMessageNamingTheFlag) {
       {{"--torque-off-at", "2"}, "--torque-off-at"},
       {{"--brownout-at", "x@1"}, "--brownout-at"},
       {{"--brownout-at", "1@-2"}, "--brownout-at"},
+      {{"--rt-priority", "100"}, "--rt-priority"},
+      {{"--rt-priority", "-1"}, "--rt-priority"},
       {{"stray"}, "stray"},  // no positional arguments
   };
   for (const auto& c : cases) {
@@ -245,11 +299,28 @@ TEST(DxlSim, EveryUsageErrorExits2WithAMessageNamingTheFlag) {
 TEST(DxlSim, HelpListsEveryFlagAndExits0) {
   const auto r = snake3::test::run_program(DXL_SIM_PATH, {"--help"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  for (const char* flag :
-       {"--ids",   "--baud",    "--master-baud",     "--config",        "--physics",
-        "--link",  "--echo",    "--wire-timing",     "--log",           "--seed",
-        "--drop",  "--corrupt", "--corrupt-replies", "--delay-us",      "--silent",
-        "--stuck", "--alarm",   "--vanish-at",       "--torque-off-at", "--brownout-at"}) {
+  for (const char* flag : {"--ids",
+                           "--baud",
+                           "--master-baud",
+                           "--config",
+                           "--physics",
+                           "--link",
+                           "--echo",
+                           "--wire-timing",
+                           "--log",
+                           "--seed",
+                           "--drop",
+                           "--corrupt",
+                           "--corrupt-replies",
+                           "--delay-us",
+                           "--silent",
+                           "--stuck",
+                           "--alarm",
+                           "--vanish-at",
+                           "--torque-off-at",
+                           "--brownout-at",
+                           "--rt-priority",
+                           "--follow-line-rate"}) {
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag << " missing from\n" << r.out;
   }
 }

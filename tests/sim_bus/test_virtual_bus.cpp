@@ -318,5 +318,38 @@ TEST(Faults, AWholeRunIsReproducible) {
   EXPECT_EQ(run(), run());
 }
 
+// The protocol violations of FaultConfig (what `snake3 conformance` must catch), each on its
+// servo only: a reply without the return delay, a reply to a broadcast, bad checksums.
+TEST(VirtualBusFaults, ProtocolViolationsOnTheirServoOnly) {
+  ChainConfig cfg = ChainConfig::with_ids({1, 2, 3});
+  cfg.faults.ignore_return_delay = {1};
+  cfg.faults.answer_broadcast = {2};
+  cfg.faults.bad_checksum = {{3, 1.0}};
+  VirtualBus b(cfg);
+  ASSERT_TRUE(b.port().open("sim:", 1'000'000));
+  // Factory return delay 500 us: ID 1 answers in its minimum latency, ID 2 keeps the delay.
+  for (const std::uint8_t id : {std::uint8_t{1}, std::uint8_t{2}}) {
+    const auto t0 = b.clock().now();
+    const Bytes r = tx(b, test::packet(id, 0x01));
+    ASSERT_EQ(r, (Bytes{0xFF, 0xFF, id, 0x02, 0x00, static_cast<std::uint8_t>(~(id + 2) & 0xFF)}));
+    const auto took = b.clock().now() - t0;
+    if (id == 1) {
+      EXPECT_LT(took, 200us);
+    } else {
+      EXPECT_GT(took, 500us);
+    }
+  }
+  // A broadcast READ: only ID 2 answers (with its own ID).
+  const Bytes br = tx(b, test::packet(0xFE, 0x02, {43, 1}));
+  ASSERT_EQ(br.size(), 7U);
+  EXPECT_EQ(br[2], 2);
+  // ID 3: every reply's checksum is wrong (probability 1), the rest of it right.
+  const Bytes bad = tx(b, test::packet(3, 0x01));
+  ASSERT_EQ(bad.size(), 6U);
+  EXPECT_EQ(bad[2], 3);
+  EXPECT_NE(bad[5], 0xFA);
+  EXPECT_EQ(b.chain().stats().bad_checksums, 1U);
+}
+
 }  // namespace
 }  // namespace snake3::sim

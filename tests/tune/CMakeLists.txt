@@ -9,7 +9,8 @@ endif()
 # MuJoCo or NLopt is missing, only the test that the command says it needs them is compiled.
 snake3_add_gtest(test_tune_cli SOURCES test_tune_cli.cpp LIBS snake3_app LABELS integration
   TIMEOUT 300)
-target_compile_definitions(test_tune_cli PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_tune_cli PRIVATE SNAKE3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SNAKE3_BIN="$<TARGET_FILE:snake3>")
 # Evaluations per second on 1 and 2 jobs.
 snake3_add_benchmark(bench_tune SOURCES bench_tune.cpp LIBS snake3_app)
 if(TARGET bench_tune)

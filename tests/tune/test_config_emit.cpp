@@ -64,12 +64,14 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.loop.overload_time_s, b.loop.overload_time_s);
   EXPECT_EQ(a.loop.max_tracking_error_deg, b.loop.max_tracking_error_deg);
   EXPECT_EQ(a.loop.tracking_fault_s, b.loop.tracking_fault_s);
+  EXPECT_EQ(a.loop.max_stall_s, b.loop.max_stall_s);
   EXPECT_EQ(a.loop.approach_speed_dps, b.loop.approach_speed_dps);
   EXPECT_EQ(a.loop.feedback, b.loop.feedback);
   EXPECT_EQ(a.sim.backend, b.sim.backend);
   EXPECT_EQ(a.sim.seed, b.sim.seed);
   EXPECT_EQ(a.tune.duration_s, b.tune.duration_s);
   EXPECT_EQ(a.tune.settle_s, b.tune.settle_s);
+  EXPECT_EQ(a.tune.robust, b.tune.robust);
   EXPECT_EQ(a.tune.bounds.alpha_rad, b.tune.bounds.alpha_rad);
   EXPECT_EQ(a.tune.bounds.kn, b.tune.bounds.kn);
   EXPECT_EQ(a.tune.bounds.wave_speed_mps, b.tune.bounds.wave_speed_mps);
@@ -119,6 +121,7 @@ TEST(ConfigEmit, EveryOptionalValueRoundTrips) {
                            "sim.seed=42",
                            "tune.duration=7.5",
                            "tune.settle=0.5",
+                           "tune.robust=true",
                            "tune.bounds.alpha=[0.2, 0.9]",
                            "tune.bounds.wave_speed=[0.02, 0.7]",
                            "http.listen=0.0.0.0:8080",
