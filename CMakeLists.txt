@@ -21,6 +21,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Snake3Warnings)
 include(Snake3Testing)
+include(Snake3ColdCode)
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -59,6 +60,8 @@ endif()
 add_subdirectory(core)
 add_subdirectory(hal)
 add_subdirectory(drivers/dynamixel)
+# The protocol conformance checks (snake3 conformance and the conformance/hil tests) <- hal, dynamixel.
+add_subdirectory(conformance)
 add_subdirectory(gait)
 # The robot description and its YAML loading, below everything that reads it.
 add_subdirectory(config)

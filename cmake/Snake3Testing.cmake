@@ -21,10 +21,15 @@ function(snake3_add_gtest name)
   if(ARG_RUN_SERIAL)
     set(serial TRUE)
   endif()
+  # ENVIRONMENT only when given: an empty value would take the next word (RUN_SERIAL) as the
+  # environment and leave RUN_SERIAL unset.
+  set(environment)
+  if(ARG_ENVIRONMENT)
+    set(environment ENVIRONMENT "${ARG_ENVIRONMENT}")
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT "${ARG_ENVIRONMENT}"
-               RUN_SERIAL ${serial})
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ${serial} ${environment})
 endfunction()
 
 # snake3_add_benchmark(NAME SOURCES ... LIBS ...) -> <build>/bench/NAME

@@ -4,7 +4,7 @@
 # ARMv5TE baseline) with a sysroot of our dependencies built from Debian armel packages by
 # toolchain/cross-sysroot.sh (run from here when no sysroot is given, so `cmake --preset
 # cross-armel` is the whole set-up). Our own code gets -march=armv4t -mtune=arm920t -marm;
-# Debian's libc, libstdc++, libgcc and the loader stay ARMv5TE (see README "Cross build").
+# Debian's libc, libstdc++, libgcc and the loader stay ARMv5TE (see docs/building.md, "Cross build").
 #
 # An external ARMv4T toolchain (Buildroot or crosstool-NG SDK for arm920t) needs no edit here:
 #   cmake -S . -B build-br --toolchain toolchain/arm-linux-gnueabi.cmake \

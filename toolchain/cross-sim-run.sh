@@ -76,12 +76,13 @@ rc=0
 # an error (arm9-cross.md); the bus still carries data, which is what this run checks.
 # A pty is not a UART: on a loaded 2-core host (and doubly under emulation) its reader wakes
 # milliseconds late, so the reply margin and the missed-deadline budget are those of the pty
-# tests (tests/firmware/test_cli_pty.cpp); this run proves the bytes and the exit code, the
+# tests (tests/firmware/test_cli_pty.cpp), and an emulated tick may take longer than the default
+# loop.max_stall_s (raised to its 10 s limit); this run proves the bytes and the exit code, the
 # wire timing is proved by the host suite and on the board.
 /usr/bin/time -f '%M %e' -o "$work/time" "${runner[@]}" run --config "$config" --port "$pty" \
   --duration "$duration" --telemetry "$work/telemetry.csv" --no-rt \
   --set bus.reply_margin_us=20000 --set loop.missed_deadline_budget=100000 \
-  >"$work/stdout" 2>"$work/stderr" || rc=$?
+  --set loop.max_stall_s=10 >"$work/stdout" 2>"$work/stderr" || rc=$?
 stop_sim
 cat "$work/stdout"
 if [ "$rc" -ne 0 ]; then
@@ -118,6 +119,6 @@ if [ "$softfloat" -eq 1 ]; then
   # missed-deadline budget is lifted (a missed deadline would otherwise stop it as a fault).
   qemu-arm -cpu "$cpu" -L "$(sysroot)" "$probe" tick --config "$config" --port "$pty" \
     --ticks 300 --set bus.reply_margin_us=20000 --set loop.missed_deadline_budget=100000 \
-    2>"$work/probe.err" || { cat "$work/probe.err" >&2; exit 1; }
+    --set loop.max_stall_s=10 2>"$work/probe.err" || { cat "$work/probe.err" >&2; exit 1; }
   stop_sim
 fi

@@ -1,6 +1,7 @@
 # shellcheck shell=bash
-# Sourced by the measurement scripts (noise-matrix.sh, startup-under-load.sh): starts dxl-sim in
-# the background and waits for the pty path it prints first.
+# Sourced by the scripts that run against dxl-sim on a pty (the measurement scripts through
+# lib/pty-harness.sh, system-test.sh, check-syscalls.sh): starts dxl-sim in the background and
+# waits for the pty path it prints first.
 #   start_dxl_sim NAME OUT ERR -- COMMAND...   sets sim_pid and pty; exits 2 if no pty came
 start_dxl_sim() {
   local name="$1" out="$2" err="$3"

@@ -14,11 +14,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev      # snake3 plan --plot: PNG plots with anti-aliased text
   libmujoco-dev libqhull-dev   # optional: sim.backend physics; MuJoCo's CMake package needs qhull
-  libnlopt-cxx-dev   # optional: snake3 tune's optimiser (GN_ISRES, LN_COBYLA), with MuJoCo
+  libnlopt-cxx-dev   # optional: snake3 tune's optimiser (LN_COBYLA on its model), with MuJoCo
   clang-14 libfuzzer-14-dev libclang-rt-14-dev   # the status-parser fuzzer
   clang-format clang-tidy
   libcpp-httplib-dev nlohmann-json3-dev   # snake3 run --http: the operator console
   chromium python3   # the console's browser test (headless, over the DevTools protocol)
+  time bc            # toolchain/run-memory.sh: a run's peak memory (GNU time -v)
 )
 
 exec "$(dirname "$0")/apt-install.sh" install-deps "${packages[@]}"

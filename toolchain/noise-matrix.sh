@@ -5,25 +5,16 @@
 # line) and a table; exits 1 if any run did not end with exit 0.
 #   toolchain/noise-matrix.sh [BUILD_DIR] [DURATION_S] [SEEDS]
 #   toolchain/noise-matrix.sh build 60 "1 2 3 4 5 6 7 8 9 10"
-# Run it on a quiet machine: both programs ask for SCHED_FIFO (snake3 by default, dxl-sim
-# through chrt when it is allowed), but a pty is still paced by the host's scheduler.
+# Run it on a quiet machine: both programs ask for SCHED_FIFO (snake3 for its loop, dxl-sim at
+# priority 40 unless told --rt-priority 0), but a pty is still paced by the host's scheduler.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# shellcheck source=toolchain/dxl-sim-pty.sh
-source toolchain/dxl-sim-pty.sh
+# shellcheck source=toolchain/lib/pty-harness.sh
+source toolchain/lib/pty-harness.sh
 build="${1:-build}"
 duration="${2:-60}"
 seeds="${3:-1 2 3 4 5 6 7 8 9 10}"
-snake3="${build}/bin/snake3"
-dxl_sim="${build}/bin/dxl-sim"
-config=configs/fum-snake3.yaml
-for b in "${snake3}" "${dxl_sim}"; do
-  [[ -x "${b}" ]] || { echo "noise-matrix: ${b} not built" >&2; exit 2; }
-done
-rt=()
-if chrt -f 40 true 2>/dev/null; then rt=(chrt -f 40); fi
-work="$(mktemp -d)"
-trap 'kill "${sim_pid:-0}" 2>/dev/null || true; [[ -n "${KEEP:-}" ]] || rm -rf "${work}"' EXIT
+harness_init noise-matrix "${build}"
 
 failures=0
 table=""
@@ -35,15 +26,10 @@ for seed in ${seeds}; do
     # flipped (dxl-sim's --corrupt is per byte: 0.01 would garble about 11 % of the replies).
     flag="--drop"
     [[ "${fault}" == corrupt ]] && flag="--corrupt-replies"
-    start_dxl_sim noise-matrix "${out}" "${work}/sim.err" -- \
-      "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing --seed "${seed}" "${flag}" 0.01
+    harness_sim noise-matrix "${out}" -- \
+      "${dxl_sim}" --ids 1-8 --wire-timing --seed "${seed}" "${flag}" 0.01
     log="${work}/run-${seed}-${fault}.log"
-    set +e
-    "${snake3}" run --config "${config}" --port "${pty}" --duration "${duration}" >"${log}" 2>&1
-    rc=$?
-    set -e
-    kill -INT "${sim_pid}" 2>/dev/null || true
-    wait "${sim_pid}" 2>/dev/null || true
+    harness_run "${log}" "${duration}"
     packets="$(grep -m1 '^packets' "${log}" || echo "no summary")"
     link="$(grep -m1 '^link ' "${log}" || true)"
     echo "seed ${seed} ${fault} 1%: exit ${rc}; ${packets}"

@@ -5,50 +5,30 @@
 # (exit code, the start-up's link line) and the count; exits 1 unless every run ended exit 0.
 #   toolchain/startup-under-load.sh [BUILD_DIR] [N] [HOGS]
 #   toolchain/startup-under-load.sh build 20 2
-# dxl-sim runs at normal priority beside the hogs (RT=1: under chrt -f 40, as a servo is not
+# dxl-sim runs at normal priority beside the hogs (RT=1: at SCHED_FIFO 40, as a servo is not
 # paced by the host's scheduler); snake3 asks for SCHED_FIFO itself, as it does on the board.
 # The start-up is what this measures (exit 5 is a failed start-up); a run that starts and then
 # faults in the gait (exit 3: the loop missed its deadlines on a starved pty) is listed too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# shellcheck source=toolchain/dxl-sim-pty.sh
-source toolchain/dxl-sim-pty.sh
+# shellcheck source=toolchain/lib/pty-harness.sh
+source toolchain/lib/pty-harness.sh
 build="${1:-build}"
 runs="${2:-20}"
 hogs="${3:-$(nproc)}"
-snake3="${build}/bin/snake3"
-dxl_sim="${build}/bin/dxl-sim"
-config=configs/fum-snake3.yaml
-for b in "${snake3}" "${dxl_sim}"; do
-  [[ -x "${b}" ]] || { echo "startup-under-load: ${b} not built" >&2; exit 2; }
-done
-rt=()
-if [[ -n "${RT:-}" ]] && chrt -f 40 true 2>/dev/null; then rt=(chrt -f 40); fi
-work="$(mktemp -d)"
-hog_pids=()
-cleanup() {
-  for p in "${hog_pids[@]}"; do kill "${p}" 2>/dev/null || true; done
-  kill "${sim_pid:-0}" 2>/dev/null || true
-  [[ -n "${KEEP:-}" ]] || rm -rf "${work}"
-}
-trap cleanup EXIT
-for _ in $(seq "${hogs}"); do
-  (while :; do :; done) &
-  hog_pids+=($!)
-done
+harness_init startup-under-load "${build}"
+# dxl-sim asks for SCHED_FIFO by itself unless told --rt-priority 0.
+sim_rt=0
+if [[ -n "${RT:-}" ]]; then sim_rt=40; fi
+harness_hogs "${hogs}"
 
 ok=0
 started=0
 for run in $(seq "${runs}"); do
   out="${work}/sim-${run}.out"
-  start_dxl_sim startup-under-load "${out}" "${work}/sim.err" -- "${rt[@]}" "${dxl_sim}" --ids 1-8 --wire-timing
+  harness_sim startup-under-load "${out}" -- "${dxl_sim}" --ids 1-8 --wire-timing --rt-priority "${sim_rt}"
   log="${work}/run-${run}.log"
-  set +e
-  "${snake3}" run --config "${config}" --port "${pty}" --duration 5 >"${log}" 2>&1
-  rc=$?
-  set -e
-  kill -INT "${sim_pid}" 2>/dev/null || true
-  wait "${sim_pid}" 2>/dev/null || true
+  harness_run "${log}" 5
   link="$(grep -m1 'link: ' "${log}" | sed 's/^.*link: //' || true)"
   echo "start-up ${run}: exit ${rc}; ${link}"
   grep -q '^outcome' "${log}" && [[ ${rc} -ne 5 ]] && started=$((started + 1))

@@ -50,11 +50,13 @@ pty="$(head -n 1 "${sim_out}")"
 [[ -e "${pty}" ]] || { echo "dxl-sim gave no pty"; cat "${strip_dir}/dxl-sim.err"; exit 1; }
 echo "dxl-sim on ${pty}"
 # Both sides are emulated (on a shared 2-core machine): the timing is qemu's, not the board's.
-# So the loop runs at 25 Hz, a reply may take 50 ms, and late ticks are counted, not a fault;
+# So the loop runs at 25 Hz, a reply may take 50 ms, and late ticks (and a tick starting up to
+# 10 s after its slot: loop.max_stall_s) are counted, not a fault;
 # what is tested is that the ARMv4T binary finds the chain and runs the gait to its end.
 qemu-arm -cpu ti925t "${bin}/snake3" run --config configs/fum-snake3.yaml --port "${pty}" \
   --duration 5 --rate 25 --no-rt --set bus.reply_margin_us=50000 \
-  --set loop.missed_deadline_budget=1000000 --telemetry "${strip_dir}/telemetry.csv"
+  --set loop.missed_deadline_budget=1000000 --set loop.max_stall_s=10 \
+  --telemetry "${strip_dir}/telemetry.csv"
 echo "gait: exit 0, $(($(wc -l <"${strip_dir}/telemetry.csv") - 1)) telemetry rows"
 kill "${sim_pid}"
 wait "${sim_pid}" || true

@@ -20,9 +20,9 @@
 #include <string_view>
 #include <vector>
 
-#include "cli.hpp"
-#include "connection.hpp"
-#include "runtime.hpp"
+#include "cli/cli.hpp"
+#include "cli/connection.hpp"
+#include "run/runtime.hpp"
 #include "snake3/dxl/units.hpp"
 #include "snake3/gait/params.hpp"
 #include "snake3/gait/trajectory.hpp"
