@@ -23,17 +23,16 @@ import argparse
 import base64
 import json
 import os
-import re
 import shutil
 import signal
-import subprocess
 import sys
 import tempfile
 import time
 import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_console_browser import DevTools, fail, find_chromium, wait_for  # noqa: E402
+from chromium_devtools import (DevTools, check_phone_width, fail, find_chromium,  # noqa: E402
+                               page_targets, start_browser, start_snake3, wait_for)
 
 SKIP = 77
 TERRAIN = "terrain=[{gap: {at: 0.05, width: 0.15}}, {step: {at: 0.28, height: -0.03}}]"
@@ -57,53 +56,18 @@ def main():
     snake3 = browser = None
     t_start = time.monotonic()
     try:
-        err_path = os.path.join(work, "run.err")
-        cmd = [args.snake3, "run", "--config", args.config, "--sim", "--realtime", "--no-rt",
-               "--duration", "300", "--http", "127.0.0.1:0", "--set", TERRAIN,
-               # The plain wave over the terrain: with crossing.stride the loop would run the
-               # crossing, and a lift is refused (409) while one is under way.
-               "--set", "crossing.stride=null"]
-        for s in args.set:
-            cmd += ["--set", s]
-        with open(err_path, "w") as err, open(os.path.join(work, "run.out"), "w") as out:
-            snake3 = subprocess.Popen(cmd, cwd=work, stdout=out, stderr=err)
-
-        def console_port():
-            if snake3.poll() is not None:
-                fail(f"snake3 exited {snake3.returncode}: " + open(err_path).read()[-2000:])
-            m = re.search(r"console: http://127\.0\.0\.1:(\d+)/", open(err_path).read())
-            return int(m.group(1)) if m else None
-
-        port = wait_for("the console's URL in the log", console_port, 60)
+        # The plain wave over the terrain: with crossing.stride the loop would run the crossing,
+        # and a lift is refused (409) while one is under way.
+        snake3, port, _ = start_snake3(args, work, args.config, "127.0.0.1:0", "run",
+                                       extra=[TERRAIN, "crossing.stride=null"])
         token = open(os.path.join(work, "snake3-console.token")).read().strip()
 
         def api_state():
             with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/state", timeout=5) as r:
                 return json.load(r)
 
-        browser = subprocess.Popen(
-            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-             "--no-default-browser-check", "--disable-extensions", "--remote-debugging-port=0",
-             "--user-data-dir=" + os.path.join(work, "profile"), "--window-size=" + args.window,
-             "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        devtools_port = None
-        deadline = time.monotonic() + 60
-        while devtools_port is None and time.monotonic() < deadline:
-            line = browser.stderr.readline()
-            if not line:
-                break
-            m = re.search(r"DevTools listening on ws://127\.0\.0\.1:(\d+)/", line)
-            if m:
-                devtools_port = int(m.group(1))
-        if devtools_port is None:
-            fail("chromium gave no DevTools port")
-
-        def page_targets():
-            with urllib.request.urlopen(f"http://127.0.0.1:{devtools_port}/json/list") as r:
-                return [t["webSocketDebuggerUrl"] for t in json.load(r) if t.get("type") == "page"]
-
-        p = DevTools(wait_for("a page target", page_targets, 30)[0])
+        browser, devtools_port = start_browser(chromium, work, args.window)
+        p = DevTools(wait_for("a page target", lambda: page_targets(devtools_port), 30)[0])
         p.call("Page.enable")
         p.call("Page.navigate", url=f"http://127.0.0.1:{port}/#token={token}")
 
@@ -216,19 +180,7 @@ def main():
             fail("the too-wide gap's 422 does not name the widest gap: " + a)
 
         # 390 px wide: no sideways scroll.
-        p.call("Emulation.setDeviceMetricsOverride", width=390, height=844, deviceScaleFactor=1,
-               mobile=True)
-        time.sleep(1)
-        sw = p.eval("document.documentElement.scrollWidth")
-        if sw > 390:
-            fail(f"the page scrolls sideways at 390 px ({sw} px wide)")
-        if args.phone_screenshot:
-            time.sleep(2)
-            shot = p.call("Page.captureScreenshot", format="png", captureBeyondViewport=True)
-            with open(args.phone_screenshot, "wb") as f:
-                f.write(base64.b64decode(shot["data"]))
-            print("screenshot: " + args.phone_screenshot)
-        p.call("Emulation.clearDeviceMetricsOverride")
+        check_phone_width(p, args.phone_screenshot)
 
         # A dead run: the manoeuvre buttons go with DISCONNECTED.
         snake3.send_signal(signal.SIGKILL)
