@@ -184,13 +184,7 @@ CrossingCheck check_crossing(const RobotParams& robot, const ContactParams& cont
     const TerrainFeature& f = terrain.features[fi];
     const CrossPhase ph = phase_of(f, path, fi, head_d, tail_d, robot.link_length_m[0]);
     FeatureCrossing& fc = out.features[fi];
-    for (int p = 0; p <= n; ++p) {
-      const double d = -rp.kin.p[us(p)].x;
-      const bool over = f.kind == TerrainFeature::Kind::kGap ? d > f.at_m && d < f.end_m()
-                                                             : std::abs(d - f.at_m) < 0.5 * body;
-      if (over) fc.lowest_z_m = std::min(fc.lowest_z_m, rp.kin.p[us(p)].z);
-    }
-    fc.min_stability_margin_m = std::min(fc.min_stability_margin_m, rp.stability_margin_m);
+    record_rest(f, rp, n, body, fc);
     CrossingLimit base;
     base.feature = static_cast<int>(fi);
     base.phase = ph;
@@ -277,42 +271,51 @@ std::vector<CrossingSample> crossing_samples(const RobotParams& robot, const Con
   return out;
 }
 
-double widest_gap_m(const RobotParams& robot, const ContactParams& contact, const Limits& limits,
-                    const CrossingOptions& o, double tol) {
-  auto passes = [&](double w) {
-    Terrain t;
-    t.features.push_back({TerrainFeature::Kind::kGap, 0.1, w});
-    return !check_crossing(robot, contact, limits, t, o).violation.has_value();
-  };
-  double lo = 0, hi = robot.total_length_m();
+void record_rest(const TerrainFeature& f, const RestPose& rp, int points, double body_m,
+                 FeatureCrossing& fc) {
+  for (int p = 0; p <= points; ++p) {
+    const double d = -rp.kin.p[us(p)].x;
+    const bool over = f.kind == TerrainFeature::Kind::kGap ? d > f.at_m && d < f.end_m()
+                                                           : std::abs(d - f.at_m) < 0.5 * body_m;
+    if (over) fc.lowest_z_m = std::min(fc.lowest_z_m, rp.kin.p[us(p)].z);
+  }
+  fc.min_stability_margin_m = std::min(fc.min_stability_margin_m, rp.stability_margin_m);
+}
+
+namespace {
+// The largest x in [0, hi] that passes, to within tol (passes() is monotone: what passes at x
+// passes below it); 0 when even tol does not.
+template <class Passes>
+double largest_passing(double hi, double tol, const Passes& passes) {
   if (passes(hi)) return hi;
   if (!passes(tol)) return 0;
-  lo = tol;
+  double lo = tol;
   while (hi - lo > tol) {
     const double mid = 0.5 * (lo + hi);
     (passes(mid) ? lo : hi) = mid;
   }
   return lo;
 }
+}  // namespace
+
+double widest_gap_m(const RobotParams& robot, const ContactParams& contact, const Limits& limits,
+                    const CrossingOptions& o, double tol) {
+  return largest_passing(robot.total_length_m(), tol, [&](double w) {
+    Terrain t;
+    t.features.push_back({TerrainFeature::Kind::kGap, 0.1, w});
+    return !check_crossing(robot, contact, limits, t, o).violation.has_value();
+  });
+}
 
 double tallest_step_m(const RobotParams& robot, const ContactParams& contact, const Limits& limits,
                       bool up, const CrossingOptions& o, double tol) {
-  auto passes = [&](double h) {
+  return largest_passing(robot.total_length_m(), tol, [&](double h) {
     Terrain t;
     // Far enough ahead that the ramp starts in front of the head.
     const double run = (h + o.clearance_m) / std::tan(o.ramp_angle_deg * std::numbers::pi / 180.0);
     t.features.push_back({TerrainFeature::Kind::kStep, run + 0.1, up ? h : -h});
     return !check_crossing(robot, contact, limits, t, o).violation.has_value();
-  };
-  double lo = 0, hi = robot.total_length_m();
-  if (passes(hi)) return hi;
-  if (!passes(tol)) return 0;
-  lo = tol;
-  while (hi - lo > tol) {
-    const double mid = 0.5 * (lo + hi);
-    (passes(mid) ? lo : hi) = mid;
-  }
-  return lo;
+  });
 }
 
 }  // namespace snake3::gait

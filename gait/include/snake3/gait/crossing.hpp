@@ -94,6 +94,12 @@ struct FeatureCrossing {
   double max_sag_m = 0;  // the loop's crossing (check_crossing_run): the deepest below a rim
 };
 
+// One rested pose's lowest body point over `f` (a gap: over the trench; a step: within half a body
+// of its face) and its CoM margin, folded into `fc`: the planner's crossing and the loop's check
+// record the same figures.
+void record_rest(const TerrainFeature& f, const RestPose& rp, int points, double body_m,
+                 FeatureCrossing& fc);
+
 struct CrossingCheck {
   std::optional<CrossingLimit> violation;  // empty: the whole crossing holds (the worst one)
   std::vector<FeatureCrossing> features;
