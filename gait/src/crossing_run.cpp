@@ -356,13 +356,7 @@ CrossingRunCheck check_crossing_run(const RobotParams& robot, const ContactParam
       fc.head_begin_m = std::min(fc.head_begin_m, head_d);
       fc.head_end_m = std::max(fc.head_end_m, head_d);
       const CrossPhase ph = crossing_phase(robot, terrain, static_cast<int>(fi), head_d, tail_d);
-      for (int q = 0; q <= n; ++q) {
-        const double d = -rp.kin.p[us(q)].x;
-        const bool over = f.kind == TerrainFeature::Kind::kGap ? d > f.at_m && d < f.end_m()
-                                                               : std::abs(d - f.at_m) < 0.5 * body;
-        if (over) fc.lowest_z_m = std::min(fc.lowest_z_m, rp.kin.p[us(q)].z);
-      }
-      fc.min_stability_margin_m = std::min(fc.min_stability_margin_m, rp.stability_margin_m);
+      record_rest(f, rp, n, body, fc);
       CrossingLimit base;
       base.feature = static_cast<int>(fi);
       base.phase = ph;
