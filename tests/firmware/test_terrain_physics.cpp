@@ -109,6 +109,31 @@ TEST(TerrainPhysics, TheLoopsCrossingBridgesA015mGapWhole) {
   const double speed = std::strtod(r.out.c_str() + sp + 22, nullptr) * 1e-3;
   const double stride = std::strtod(r.out.c_str() + st + 16, nullptr);
   EXPECT_NEAR(stride, speed * 0.67 / 2 / 0.05, 1e-3) << r.out;
+  // The crossing's own mean stride (head travel per wave period until the tail was across): the
+  // figure a constant stride must have to time the crossing's end, below the flat floor's.
+  const double mean = number_after(r.out, "the head's mean stride until then ");
+  EXPECT_GT(mean, 0.03) << r.out;
+  EXPECT_LT(mean, 0.111) << r.out;
+  EXPECT_EQ(r.out.find("FAILED"), std::string::npos) << r.out;
+}
+
+TEST(TerrainPhysics, TheCalibratedCrossingBridgesA020mGapWhole) {
+  // A 0.20 m gap (30 % of the body) with two links lifted as the head reaches across and the
+  // stride calibrated on this crossing itself: the shipped 0.0898 m brings the body across, but
+  // its holds release before the tail is over the far floor (the tail dips 11 cm); the summary's
+  // "mean stride until then" of that run, 0.0555 m, times the holds to the body's pace.
+  const Cli r = run_physics("{gap: {at: 0.05, width: 0.20}}", 110.0,
+                            {"--set", "crossing.stride=0.0555", "--set", "crossing.lift_links=2"});
+  EXPECT_EQ(r.code, kExitOk) << r.out << r.err;
+  EXPECT_NE(r.out.find("terrain[0].gap (0.200 m wide at 0.05 m): crossed at"), std::string::npos)
+      << r.out;
+  // Held near the rims' height: no point sagged more than 5 cm (the trench is 12 cm deep).
+  EXPECT_GT(number_after(r.out, "lowest body point over it "), -0.05) << r.out;
+  EXPECT_LT(number_after(r.out, "peak measured load "), 1.2) << r.out;
+  // The calibration holds: this run's own mean stride is within the tolerance the schedule
+  // allows for (5 %) and a little more of the stride it was given.
+  EXPECT_NEAR(number_after(r.out, "the head's mean stride until then "), 0.0555, 0.0555 * 0.08)
+      << r.out;
   EXPECT_EQ(r.out.find("FAILED"), std::string::npos) << r.out;
 }
 

@@ -86,6 +86,11 @@ TerrainProbe::TerrainProbe([[maybe_unused]] Connection& conn, const config::Conf
 #endif
   axis_height_m_ = cfg.robot.joint_axis_height_m;
   links_ = cfg.robot.links;
+  const double body =
+      cfg.gait.body_length_m > 0 ? cfg.gait.body_length_m : cfg.robot.total_length_m();
+  if (cfg.gait.kn > 0 && cfg.gait.wave_speed_mps != 0) {
+    period_s_ = body / cfg.gait.kn / std::fabs(cfg.gait.wave_speed_mps);
+  }
   const double link = cfg.robot.link_length_m.empty() ? 0.0 : cfg.robot.link_length_m.front();
   for (const auto& f : cfg.terrain) {
     FeatureMeasure m;
@@ -109,6 +114,10 @@ void TerrainProbe::on_tick([[maybe_unused]] double t_s) {
   const double head_x = w.axis_point(0).x;
   const double tail_x = w.axis_point(links_).x;
   const bool bottom = w.touches_bottom();
+  if (!started_) {
+    started_ = true;
+    head_start_m_ = head_x;
+  }
   for (auto& m : features_) {
     const bool at = head_x > m.begin_m && tail_x < m.end_m;
     m.engaged_at_end = at;
@@ -119,6 +128,7 @@ void TerrainProbe::on_tick([[maybe_unused]] double t_s) {
     if (!m.across && tail_x > m.end_m) {
       m.across = true;
       m.across_t_s = t_s;
+      m.head_at_across_m = head_x;
     }
     if (!at) continue;
     m.reached = true;
@@ -157,6 +167,12 @@ std::string TerrainProbe::summary(const config::Config& cfg, int exit_code) cons
     if (m.across) {
       line += fmt::format("crossed at {:.2f} s (head across at {:.2f} s)", m.across_t_s,
                           m.head_across_t_s);
+      // What a crossing.stride that times this crossing's end would be: the head's mean travel
+      // per wave period from the start until the tail was across.
+      if (period_s_ > 0 && m.across_t_s > 0) {
+        line += fmt::format("; the head's mean stride until then {:.4f} m per wave cycle",
+                            (m.head_at_across_m - head_start_m_) / m.across_t_s * period_s_);
+      }
     } else if (m.head_across) {
       line += fmt::format("not crossed (head across at {:.2f} s, tail not yet)", m.head_across_t_s);
     } else {

@@ -76,6 +76,7 @@ struct FeatureMeasure {
   bool gap = false;
   bool head_across = false, across = false;
   double head_across_t_s = 0, across_t_s = 0;
+  double head_at_across_m = 0;  // the head's x when the tail got across
   bool reached = false;  // some of the body was over the stretch
   double lowest_z_m = 0;
   double peak_load_nm = 0;
@@ -102,6 +103,9 @@ class TerrainProbe {
   std::vector<FeatureMeasure> features_;
   double axis_height_m_ = 0;
   int links_ = 0;
+  double period_s_ = 0;  // the configured wave's period
+  bool started_ = false;
+  double head_start_m_ = 0;  // the head's x at the first tick
 };
 
 // The head lifts of cfg.maneuvers on the physics body (docs/terrain.md), sampled every tick of
