@@ -77,7 +77,7 @@ struct FeatureMeasure {
   bool head_across = false, across = false;
   double head_across_t_s = 0, across_t_s = 0;
   double head_at_across_m = 0;  // the head's x when the tail got across
-  bool reached = false;  // some of the body was over the stretch
+  bool reached = false;         // some of the body was over the stretch
   double lowest_z_m = 0;
   double peak_load_nm = 0;
   int peak_joint = 0;  // our numbering
