@@ -226,6 +226,28 @@ ScheduleResult schedule_crossing(const RobotParams& robot, const LiveGait& gait,
         holds[us(jl)].push_back({t0, t1, lift, 1});
       }
     }
+    if (f.kind == TerrainFeature::Kind::kStep && f.size_m > 0) {
+      // Climbing: the link that straddles the face inclined onto the step, the links ahead of
+      // it level on the step and those behind it level on the floor: joint J (between links J
+      // and J+1) raised by theta while link J straddles the face, lowered by theta while link
+      // J+1 does, theta = asin(height / link). Each from the fastest estimate's margin before
+      // until the nominal estimate's hand-over to the next link (or the slowest estimate's
+      // margin beyond for the last one).
+      for (int j = 0; j < joints; ++j) {
+        const double s_front = sigma[us(j)], s_joint = sigma[us(j) + 1];
+        const double s_back = sigma[us(j) + 2];
+        const double lf = robot.link_length_m[us(j)], lb = robot.link_length_m[us(j) + 1];
+        if (!(f.size_m < lf) || !(f.size_m < lb)) continue;  // a link cannot span it
+        const double up = std::asin(f.size_m / lf), down = -std::asin(f.size_m / lb);
+        const double t_up0 = t_fast(f.at_m - m, s_front);
+        if (!std::isfinite(t_up0)) continue;
+        const double t_swap = std::max(odo.time_to(f.at_m + s_joint), t_up0);
+        const double t_down1 = std::max(t_slow(f.at_m + m, s_back), t_swap);
+        holds[us(j)].push_back({t_up0, t_swap, up, 0});
+        holds[us(j)].push_back({t_swap, t_down1, down, 0});
+        first_blend = std::min(first_blend, t_up0 - R);
+      }
+    }
     if (f.kind == TerrainFeature::Kind::kGap) {
       // Bridging: every joint whose links reach over [a - m, b + m] straight.
       for (int j = 0; j < joints; ++j) {

@@ -3,7 +3,7 @@
 // summary has one line per feature. Short runs with the feature just ahead of the head: the
 // head crosses a 0.15 m gap without touching its bottom and gets onto a 30 mm step; a body that
 // touches a gap's bottom is a failure the summary names, exit 3. The loop runs the crossing
-// (crossing: in configs/fum-snake3.yaml): a 0.15 m gap bridged and a 20 mm step climbed whole;
+// (crossing: in configs/fum-snake3.yaml): a 0.15 m gap bridged and a 30 mm step climbed whole;
 // without crossing.stride it runs the plain wave, which lets the head drop into a wide gap.
 #include <gtest/gtest.h>
 
@@ -137,11 +137,15 @@ TEST(TerrainPhysics, TheCalibratedCrossingBridgesA020mGapWhole) {
   EXPECT_EQ(r.out.find("FAILED"), std::string::npos) << r.out;
 }
 
-TEST(TerrainPhysics, TheLoopsCrossingClimbsA20mmStepWhole) {
-  const Cli r = run_physics("{step: {at: 0.05, height: 0.02}}", 56.0);
+TEST(TerrainPhysics, TheLoopsCrossingClimbsA30mmStepWhole) {
+  // Each link inclined onto the step as it straddles the face (the links ahead level on the
+  // step, those behind on the floor): the rounded link ends, as tall as the face, never meet it
+  // square, which the plain wave's arches could not get over.
+  const Cli r = run_physics("{step: {at: 0.05, height: 0.03}}", 72.0);
   EXPECT_EQ(r.code, kExitOk) << r.out << r.err;
-  EXPECT_NE(r.out.find("terrain[0].step (0.020 m up at 0.05 m): crossed at"), std::string::npos)
+  EXPECT_NE(r.out.find("terrain[0].step (0.030 m up at 0.05 m): crossed at"), std::string::npos)
       << r.out;
+  EXPECT_GT(number_after(r.out, "lowest body point over it "), -0.005) << r.out;
   EXPECT_EQ(r.out.find("FAILED"), std::string::npos) << r.out;
 }
 

@@ -106,6 +106,45 @@ TEST(CrossingRun, EachJointIsHeldStraightOverTheGapWithTheMarginAndTheTolerance)
   EXPECT_NEAR(js.phi_rad[7], o.gap_lift_deg * kPi / 180, 1e-9);
 }
 
+TEST(CrossingRun, OnAStepUpEachLinkIsInclinedOntoItAsItStraddlesTheFace) {
+  const RobotParams r = fum_robot();
+  LiveGait g(r, gait());
+  const CrossingRunOptions o = options();
+  const double at = 0.3, h = 0.03, l = r.link_length_m[0];
+  Terrain t;
+  t.features.push_back({TerrainFeature::Kind::kStep, at, h});
+  const ScheduleResult s = schedule_crossing(r, g, t, o);
+  ASSERT_EQ(s.error, ScheduleError::kNone) << to_string(s.error);
+  ASSERT_EQ(g.cross(s.schedule), RetargetRefusal::kNone);
+  const HeadOdometry odo(g, kStride, 200);
+  const double theta = std::asin(h / l);  // the straddling link's incline: 23.7 deg
+  EXPECT_NEAR(theta * 180 / kPi, 23.76, 0.01);
+  JointSample js;
+  for (int j = 2; j <= 7; ++j) {  // our joint j, between links j and j+1
+    SCOPED_TRACE("joint " + std::to_string(j));
+    // Link j straddles the face (the nominal estimate puts its middle over it): joint j raises
+    // it, joint j-1 lays the link ahead of it level on the step (joint 1 still holds the head's
+    // lift while link 2 straddles: the lift has the priority until the head is placed).
+    const double t_j = odo.time_to(at + (j - 0.5) * l);
+    g.sample(t_j, js);
+    EXPECT_NEAR(js.phi_rad[static_cast<std::size_t>(j - 1)], theta, 1e-9);
+    EXPECT_NEAR(js.phi_rad[static_cast<std::size_t>(j - 2)],
+                j == 2 ? o.lift_deg * kPi / 180 : -theta, 1e-9);
+    // Before the fastest estimate's margin the wave; the body behind the straddling link too.
+    EXPECT_EQ(
+        s.schedule.weight(j - 1, odo.time_to((at - o.margin_m + (j - 1) * l) / (1 + o.tolerance)) -
+                                     o.ramp_s - 0.01),
+        0.0);
+    EXPECT_EQ(s.schedule.weight(j + 1, t_j), 0.0);
+  }
+  // A step down keeps the wave behind the head.
+  Terrain down;
+  down.features.push_back({TerrainFeature::Kind::kStep, at, -h});
+  const ScheduleResult d = schedule_crossing(r, LiveGait(r, gait()), down, o);
+  ASSERT_EQ(d.error, ScheduleError::kNone);
+  for (int j = 2; j < 8; ++j) EXPECT_EQ(d.schedule.joint[static_cast<std::size_t>(j)].knots, 0);
+}
+
 TEST(CrossingRun, TheBlendsAreContinuousInAngleSpeedAndAcceleration) {
   const RobotParams r = fum_robot();
   LiveGait g(r, gait());

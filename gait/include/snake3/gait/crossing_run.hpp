@@ -26,8 +26,12 @@
 //     floor, while the joints on the floor keep the wave moving the body;
 //   the tail (a gap): the joint `lift_links` links ahead of the tail tip raised by gap_lift_deg
 //     from the tail tip `margin` before the near edge until it is surely beyond the far edge.
-// Where holds overlap a lift sets the pose. A step's body behind the head runs the wave (its
-// arches climb what they can: docs/terrain.md has the figures).
+//   climb (a step up of height h): joint J (between links J and J+1) raised by asin(h / l) while
+//     link J straddles the face and lowered by as much while link J+1 does, from the fastest
+//     estimate's margin before to the hand-over at the nominal estimate, and on to the slowest
+//     estimate's margin beyond: the straddling link inclined onto the step, the links ahead level
+//     on it, those behind level on the floor, the rest of the body on the wave.
+// Where holds overlap a lift sets the pose. A step down's body behind the head runs the wave.
 // Pure: allocates only while building and checking, never in LiveGait::sample().
 #include <optional>
 #include <string>
