@@ -92,7 +92,8 @@ cp "$cache/busybox/bin/busybox" "$root/bin/busybox"
 for applet in $(qemu-arm "$root/bin/busybox" --list 2>/dev/null || true); do
   [ "$applet" = busybox ] || ln -sf /bin/busybox "$root/bin/$applet"
 done
-[ -e "$root/bin/sh" ] || skip "cannot list BusyBox's applets (qemu-arm missing: toolchain/install-cross-deps.sh)"
+# (-L: the link is the guest's; /bin/busybox need not exist on the host)
+[ -L "$root/bin/sh" ] || skip "cannot list BusyBox's applets (qemu-arm missing: toolchain/install-cross-deps.sh)"
 ln -sf /bin/busybox "$root/init"
 ln -sf /bin/busybox "$root/sbin/init"
 cp toolchain/system-test/inittab "$root/etc/inittab"
