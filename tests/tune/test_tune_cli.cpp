@@ -306,9 +306,12 @@ TEST(TuneCli, AnOutThatCannotBeWrittenIsFoundBeforeTheSearch) {
   EXPECT_EQ(r.out.find("physics runs"), std::string::npos) << r.out;  // no search was made
 }
 
-TEST(TuneCli, SigintFinishesTheRunsInFlightWritesWhatWasFoundAndExitsZero) {
-  const std::string out = temp("sigint.yaml");
-  const std::string csv = temp("sigint.csv");
+// SIGINT or SIGTERM mid-search: the runs in flight finish, the CSV and the best gait so far are
+// written (marked "(interrupted)") and the exit is 0 (4 when nothing feasible was found yet).
+void stop_mid_search(int sig, const std::string& name) {
+  SCOPED_TRACE(name);
+  const std::string out = temp(name + ".yaml");
+  const std::string csv = temp(name + ".csv");
   fs::remove(out);
   fs::remove(csv);
   std::vector<std::string> args{SNAKE3_BIN};
@@ -339,7 +342,7 @@ TEST(TuneCli, SigintFinishesTheRunsInFlightWritesWhatWasFoundAndExitsZero) {
   }
   ASSERT_NE(err.find("snake3 tune: gait.alpha"), std::string::npos) << err;
   ::usleep(1'500'000);  // some runs
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  ASSERT_EQ(::kill(pid, sig), 0);
   for (ssize_t n = 0; (n = ::read(err_pipe[0], buf, sizeof buf)) > 0;) {
     err.append(buf, static_cast<std::size_t>(n));
   }
@@ -359,6 +362,14 @@ TEST(TuneCli, SigintFinishesTheRunsInFlightWritesWhatWasFoundAndExitsZero) {
   } else {
     EXPECT_EQ(WEXITSTATUS(status), snake3::app::kExitRefused) << err;
   }
+}
+
+TEST(TuneCli, SigintFinishesTheRunsInFlightWritesWhatWasFoundAndExitsZero) {
+  stop_mid_search(SIGINT, "sigint");
+}
+
+TEST(TuneCli, SigtermFinishesTheRunsInFlightWritesWhatWasFoundAndExitsZero) {
+  stop_mid_search(SIGTERM, "sigterm");
 }
 
 TEST(TuneRobust, RejectsAGaitThatPassesOnTheNominalBodyButOverloadsAHeavierOne) {
