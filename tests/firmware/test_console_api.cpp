@@ -122,7 +122,9 @@ struct Fum {
     }
     setup.telemetry_columns.push_back("tick_us");
     setup.telemetry_columns.push_back("late_us");
-    // As console_run.cpp makes it (config::crossing_run_options) from crossing: of the file.
+    // As console_run.cpp makes it (config::crossing_run_options) from crossing: of the file,
+    // written out here: terrain_plan.hpp brings Eigen, whose parameters named _res collide with
+    // the <resolv.h> macro that <httplib.h> (included above) defines.
     gait::CrossingRunOptions o;
     o.stride_m = cfg.crossing.stride_m.value_or(0.0);
     o.tolerance = cfg.crossing.tolerance;
